@@ -1,0 +1,48 @@
+"""Command line: ``jaxsph demo`` prints the operator accuracy table on jittered lattices."""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+
+def demo(args) -> int:
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    from . import accuracy as acc
+
+    t0 = time.perf_counter()
+    print("jaxsph operator accuracy (float64, M4 kernel, h = 1.2 d0)\n")
+    print("1) Exactness on phi = 1.3x^2 - 0.7xy + 2.1y^2 + 0.4x - 1.1y + 0.25, 24x24 lattice,")
+    print("   jitter U(-0.3, 0.3) d0, volumes d0^2 (1 +- 30 %). Max abs error of the derivatives")
+    print("   (second derivatives for sph2 / espanol_revenga, Laplacian for eq. 6, gradient otherwise):\n")
+    x, y, vol = acc.jittered_lattice(24, 24, 1.0, 0.3, seed=0, volume_spread=0.3)
+    errs = acc.model_errors(x, y, vol, 1.0, acc.quadratic)
+    print(f"   {'model':<18}{'interior':>12}{'truncated support':>20}")
+    for k in ("sph2", "gradient_2nd", "espanol_revenga", "laplacian_eq6", "gradient_1st"):
+        a, b = errs[k]
+        print(f"   {k:<18}{a:12.2e}{b:20.2e}")
+    print("\n2) Convergence of the Laplacian of sin(2x)cos(3y) + x^3 y on [0,1]^2, jitter 0.2 d0")
+    print("   (RMS error over particles at least 2h inside):\n")
+    d0s, table, orders = acc.convergence_table(resolutions=tuple(args.resolutions))
+    head = "".join(f"{'d0=1/' + str(round(1 / d)):>12}" for d in d0s)
+    print(f"   {'model':<28}{head}{'order':>8}")
+    for k, v in table.items():
+        print(f"   {k:<28}" + "".join(f"{e:12.3e}" for e in v) + f"{orders[k]:8.2f}")
+    print(f"\n   done in {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="jaxsph", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    d = sub.add_parser("demo", help="print the operator accuracy table")
+    d.add_argument("--resolutions", type=int, nargs="+", default=[10, 20, 40, 80],
+                   help="particles per unit length for the convergence table")
+    args = parser.parse_args(argv)
+    return {"demo": demo}[args.command](args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,120 @@
+"""Neighbor search on jax-md cell lists in a non-periodic box (walls are particles).
+
+The list is jax-md's Dense format: ``idx`` of shape (N, K) with padding index N, a fixed
+capacity K chosen at allocation, an overflow bit carried in the list, and a Verlet skin:
+the list holds every pair closer than ``cutoff + skin`` and ``update`` rebuilds it only when
+some particle has moved more than ``skin / 2`` since the last build (jax-md's
+``dr_threshold``), so inside ``jit`` a reused list costs one displacement check.
+
+Allocation infers the capacity from the positions and cannot be jit-compiled; updates can.
+An overflowed list is never silently truncated: ``overflowed(nbrs)`` is True and the caller
+must re-allocate (``allocate``) and redo the work.
+"""
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax_md import partition, space
+
+NeighborList = partition.NeighborList
+
+
+@dataclasses.dataclass(frozen=True)
+class NeighborSearch:
+    """Static description of a neighbor search (hashable; safe as a jit static argument).
+
+    Attributes:
+      lower, upper: corners (x, y) of the box that must contain every particle [length].
+      cutoff: interaction radius, 2h for the M4 kernel [length].
+      skin: Verlet skin [length]; 0 rebuilds on every update.
+      capacity_multiplier: spare capacity factor applied at allocation.
+    """
+
+    lower: tuple[float, float]
+    upper: tuple[float, float]
+    cutoff: float
+    skin: float = 0.0
+    capacity_multiplier: float = 1.25
+    fns: Any = dataclasses.field(default=None, compare=False, hash=False, repr=False)
+
+    def __post_init__(self):
+        if not (np.isfinite(self.cutoff) and self.cutoff > 0):
+            raise ValueError(f"NeighborSearch.cutoff must be a positive length, got {self.cutoff!r}")
+        if not (np.isfinite(self.skin) and self.skin >= 0):
+            raise ValueError(f"NeighborSearch.skin must be >= 0, got {self.skin!r}")
+        if self.capacity_multiplier < 1.0:
+            raise ValueError(
+                f"NeighborSearch.capacity_multiplier must be >= 1, got {self.capacity_multiplier!r}")
+        size = np.asarray(self.upper, float) - np.asarray(self.lower, float)
+        if size.shape != (2,) or np.any(~np.isfinite(size)) or np.any(size <= 0):
+            raise ValueError(f"NeighborSearch box must have upper > lower in x and y, got "
+                             f"lower={self.lower!r}, upper={self.upper!r}")
+        fns = partition.neighbor_list(
+            space.free()[0], jnp.asarray(size), r_cutoff=self.cutoff, dr_threshold=self.skin,
+            capacity_multiplier=self.capacity_multiplier,
+            format=partition.NeighborListFormat.Dense)
+        object.__setattr__(self, "fns", fns)
+
+    def _shifted(self, x, y):
+        return jnp.stack([x - self.lower[0], y - self.lower[1]], axis=-1)
+
+    def allocate(self, x, y, extra_capacity: int = 0) -> NeighborList:
+        """Builds a new list (host side, not jittable). x, y: (N,) [length]."""
+        x, y = jnp.asarray(x), jnp.asarray(y)
+        if bool(jnp.any(self.outside(x, y))):
+            raise ValueError("NeighborSearch.allocate: some particles lie outside the box "
+                             f"lower={self.lower}, upper={self.upper}")
+        return self.fns.allocate(self._shifted(x, y), extra_capacity=extra_capacity)
+
+    def update(self, x, y, nbrs: NeighborList) -> NeighborList:
+        """Reuses or rebuilds ``nbrs`` for new positions (jittable). x, y: (N,)."""
+        return self.fns.update(self._shifted(x, y), nbrs)
+
+    def needs_rebuild(self, x, y, nbrs: NeighborList):
+        """True where ``update`` will rebuild: some particle moved more than skin / 2."""
+        d = self._shifted(x, y) - nbrs.reference_position
+        return jnp.any(jnp.sum(d * d, axis=-1) > (0.5 * self.skin) ** 2)
+
+    def outside(self, x, y):
+        """(N,) bool: particles outside the box (the cell list cannot place them)."""
+        return ((x < self.lower[0]) | (x >= self.upper[0])
+                | (y < self.lower[1]) | (y >= self.upper[1]))
+
+
+def overflowed(nbrs: NeighborList):
+    """True when the list (or its cell list) ran out of capacity and dropped pairs."""
+    return jnp.asarray(nbrs.did_buffer_overflow, bool)
+
+
+def pair_mask(idx):
+    """(N, K) bool: real pairs in a Dense list (padding entries hold the index N)."""
+    return idx < idx.shape[0]
+
+
+def brute_force_pairs(x, y, cutoff) -> set[tuple[int, int]]:
+    """Reference: all ordered pairs (i, j), i != j, closer than ``cutoff`` (NumPy, O(N^2))."""
+    p = np.stack([np.asarray(x), np.asarray(y)], -1)
+    d2 = np.sum((p[:, None, :] - p[None, :, :]) ** 2, -1)
+    i, j = np.nonzero((d2 < cutoff**2) & ~np.eye(len(p), dtype=bool))
+    return set(zip(i.tolist(), j.tolist()))
+
+
+def list_pairs(nbrs: NeighborList) -> set[tuple[int, int]]:
+    """All ordered pairs (i, j) held in a Dense list."""
+    idx = np.asarray(nbrs.idx)
+    i, k = np.nonzero(idx < idx.shape[0])
+    return set(zip(i.tolist(), idx[i, k].tolist()))
+
+
+def box_around(x, y, margin) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Box corners enclosing the points with a margin [length] on every side."""
+    x, y = np.asarray(x), np.asarray(y)
+    return ((float(x.min() - margin), float(y.min() - margin)),
+            (float(x.max() + margin), float(y.max() + margin)))
+
+
+jax.tree_util.register_static(NeighborSearch)

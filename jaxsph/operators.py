@@ -1,0 +1,305 @@
+"""SPH operators on 2D point clouds: all of the paper's Table 1 plus SPH(2).
+
+Layout: every per-pair quantity lives on the padded neighbor axis of a Dense list, shape (N, K),
+with x and y components held as separate arrays (a gather of (N,) arrays is several times faster
+than of (N, 2)). Padding entries (index N) carry zero coefficients.
+
+Operators that are linear in the field are returned as a ``Stencil``: per-pair coefficients c_ij
+with  <D phi>_i = sum_j c_ij (phi_j - phi_i).  Building a stencil costs the kernel evaluations and
+the small matrix inversions once; applying it to any number of fields (or inside a Krylov solve)
+is a gather-multiply-add. Second-derivative stencils return [phi_xx, phi_yy, phi_xy] (note: the
+paper's eq. 24 returns 2 phi_xy in the third slot; it is halved here, METHOD.md §0 item 11).
+
+Conventions (METHOD.md §1): r_ij = r_j - r_i, phi_ij = phi_j - phi_i, V_j = m_j / rho_j,
+grad_w_ij = -W'(r) r_ij / r points from i to j.
+
+Equation numbers are the paper's (Fujioka, Tsuji, Mitsume, Asai), with METHOD.md's corrections.
+"""
+from __future__ import annotations
+
+from functools import partial
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import kernels
+from .neighbors import NeighborSearch, box_around, overflowed, pair_mask
+
+# Guard defaults (METHOD.md §2.3 "Safeguards"): a correction matrix is used only where the
+# particle has at least MIN_NEIGHBORS neighbors and the matrix is well conditioned.
+MIN_NEIGHBORS = 6
+MAX_COND = 1e6
+
+
+class Pairs(NamedTuple):
+    """Per-pair geometry, each (N, K) except ``count`` (N,).
+
+    idx: neighbor indices (padding = N); mask: real pairs; dx, dy: r_ij [length];
+    r: |r_ij| (1 on padding, never 0, so that divisions stay finite); w: W_ij [1/length^2];
+    gx, gy: grad_w_ij [1/length^3]; vol: V_j (0 on padding) [length^2]; count: neighbors per i.
+    """
+
+    idx: jax.Array
+    mask: jax.Array
+    dx: jax.Array
+    dy: jax.Array
+    r: jax.Array
+    w: jax.Array
+    gx: jax.Array
+    gy: jax.Array
+    vol: jax.Array
+    count: jax.Array
+
+
+class Stencil(NamedTuple):
+    """A linear operator  out_i[m] = sum_k coef[i, k, m] (phi[idx[i, k]] - phi[i]).
+
+    idx: (N, K) int; coef: (N, K, M) with zeros on padding entries.
+    """
+
+    idx: jax.Array
+    coef: jax.Array
+
+    def __call__(self, phi):
+        """Applies the stencil to a field phi (N,) and returns (N, M)."""
+        dphi = phi[self.idx] - phi[:, None]  # padding gathers phi[N-1]; its coef is 0
+        return jnp.einsum("nkm,nk->nm", self.coef, dphi)
+
+    def diagonal(self):
+        """(N, M): the matrix diagonal -sum_k coef (the coefficient of phi_i)."""
+        return -jnp.sum(self.coef, axis=1)
+
+
+def pairs(x, y, volume, idx, h) -> Pairs:
+    """Per-pair geometry for positions x, y (N,) [length], volumes (N,), Dense idx (N, K)."""
+    mask = pair_mask(idx)
+    dx = jnp.where(mask, x[idx] - x[:, None], 0.0)
+    dy = jnp.where(mask, y[idx] - y[:, None], 0.0)
+    r2 = dx * dx + dy * dy
+    safe = mask & (r2 > 0)
+    r = jnp.sqrt(jnp.where(safe, r2, 1.0))
+    w = jnp.where(mask, kernels.w(r, h), 0.0)
+    f = jnp.where(mask, -kernels.dw_over_r(r, h), 0.0)
+    vol = jnp.where(mask, volume[idx], 0.0)
+    return Pairs(idx, mask, dx, dy, r, w, f * dx, f * dy, vol, jnp.sum(mask, axis=1))
+
+
+# ----------------------------------------------------------------------------- 0th order
+def interpolate(p: Pairs, phi, volume, h):
+    """Eq. (3): <phi>_i = sum_j V_j phi_j W_ij, self term included. phi (N,) -> (N,)."""
+    return jnp.sum(p.vol * phi[p.idx] * p.w, axis=1) + volume * phi * kernels.w(0.0, h)
+
+
+def density(p: Pairs, mass, h):
+    """<rho>_i = sum_j m_j W_ij with the self term [mass/length^2]; mass (N,)."""
+    m_j = jnp.where(p.mask, mass[p.idx], 0.0)
+    return jnp.sum(m_j * p.w, axis=1) + mass * kernels.w(0.0, h)
+
+
+def gradient_stencil(p: Pairs) -> Stencil:
+    """Eq. (4): <grad phi>_i = sum_j V_j phi_ij grad_w_ij. Coefficients (N, K, 2)."""
+    return Stencil(p.idx, jnp.stack([p.vol * p.gx, p.vol * p.gy], -1))
+
+
+def _rdotgw_over_r2(p: Pairs):
+    return jnp.where(p.mask, (p.dx * p.gx + p.dy * p.gy) / p.r**2, 0.0)
+
+
+def laplacian_stencil(p: Pairs) -> Stencil:
+    """Eq. (6), corrected: <lap phi>_i = 2 sum_j V_j phi_ij (r_ij . grad_w_ij) / |r_ij|^2."""
+    return Stencil(p.idx, (2.0 * p.vol * _rdotgw_over_r2(p))[..., None])
+
+
+def espanol_revenga_stencil(p: Pairs) -> Stencil:
+    """Eq. (23), 2D: V_j phi_ij (r.grad_w)/r^2 (4 e^I e^J - delta^IJ) -> [phi_xx, phi_yy, phi_xy].
+
+    Uses the uncorrected grad_w; its trace is eq. (6).
+    """
+    f = p.vol * _rdotgw_over_r2(p)
+    ex, ey = p.dx / p.r, p.dy / p.r
+    return Stencil(p.idx, jnp.stack([f * (4 * ex * ex - 1), f * (4 * ey * ey - 1),
+                                     f * 4 * ex * ey], -1))
+
+
+def monaghan_pressure_gradient(p: Pairs, pressure, rho, mass):
+    """Eq. (22): <grad p>_i = rho_i sum_j m_j (p_j/rho_j^2 + p_i/rho_i^2) grad_w_ij. -> (N, 2)."""
+    m_j = jnp.where(p.mask, mass[p.idx], 0.0)
+    s = m_j * (pressure[p.idx] / rho[p.idx] ** 2 + (pressure / rho**2)[:, None])
+    return rho[:, None] * jnp.stack([jnp.sum(s * p.gx, 1), jnp.sum(s * p.gy, 1)], -1)
+
+
+# ----------------------------------------------------------------------------- guards
+def _guarded_inverse(a, count, min_neighbors, max_cond):
+    """Batched inverse of (N, n, n) matrices with a validity mask, never NaN.
+
+    A matrix is accepted when its particle has >= min_neighbors neighbors and its Frobenius
+    condition number ||A|| ||A^-1|| is below max_cond. Rejected (and exactly singular) matrices
+    are replaced by the identity before inversion, so neither the value nor the derivative of
+    the result is NaN. Returns (inverse (N, n, n), ok (N,) bool, cond (N,)).
+    """
+    n = a.shape[-1]
+    eye = jnp.eye(n, dtype=a.dtype)
+    norm = jnp.sqrt(jnp.sum(a * a, axis=(-2, -1)))
+    det = jnp.linalg.det(a)
+    # relative determinant: 1 for a scaled rotation, 0 for a singular matrix
+    rdet = jnp.abs(det) / jnp.maximum(norm / np.sqrt(n), 1e-300) ** n
+    usable = (count >= min_neighbors) & (rdet > 1e-12) & jnp.isfinite(norm)
+    a_safe = jnp.where(usable[:, None, None], a, eye)
+    inv = jnp.linalg.inv(a_safe)
+    cond = norm * jnp.sqrt(jnp.sum(inv * inv, axis=(-2, -1)))
+    ok = usable & (cond < max_cond)
+    return jnp.where(ok[:, None, None], inv, eye), ok, jnp.where(usable, cond, jnp.inf)
+
+
+class Corrected(NamedTuple):
+    """First-order (Bonet-Lok) correction, eq. (21).
+
+    gx, gy: corrected kernel gradients L_i^-1 grad_w_ij, (N, K) (the plain grad_w where the
+    guard rejected L_i); ok: (N,) L_i accepted; cond: (N,) Frobenius condition number of L_i.
+    """
+
+    gx: jax.Array
+    gy: jax.Array
+    ok: jax.Array
+    cond: jax.Array
+
+
+def correction_matrix(p: Pairs):
+    """L_i = sum_j V_j grad_w_ij (x) r_ij, (N, 2, 2), L_ab = sum V (grad_w)_a (r)_b."""
+    vg = jnp.stack([p.vol * p.gx, p.vol * p.gy], -1)
+    r = jnp.stack([p.dx, p.dy], -1)
+    return jnp.einsum("nka,nkb->nab", vg, r)
+
+
+def corrected_kernel_gradient(p: Pairs, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_COND):
+    """Eq. (21): grad~w_ij = L_i^-1 grad_w_ij, with the guard of ``_guarded_inverse``.
+
+    Fallback where L_i is rejected: the uncorrected grad_w (0th-order gradient).
+    """
+    linv, ok, cond = _guarded_inverse(correction_matrix(p), p.count, min_neighbors, max_cond)
+    gx = linv[:, 0, 0, None] * p.gx + linv[:, 0, 1, None] * p.gy
+    gy = linv[:, 1, 0, None] * p.gx + linv[:, 1, 1, None] * p.gy
+    return Corrected(gx, gy, ok, cond)
+
+
+def first_order_gradient_stencil(p: Pairs, c: Corrected) -> Stencil:
+    """Eq. (21): <grad phi>^1st_i = sum_j V_j phi_ij grad~w_ij, exact for linear phi."""
+    return Stencil(p.idx, jnp.stack([p.vol * c.gx, p.vol * c.gy], -1))
+
+
+def divergence(grad: Stencil, u, v):
+    """<div (u, v)>_i = <du/dx> + <dv/dy> with any gradient stencil (eq. 5 / eq. 21). -> (N,)."""
+    return grad(u)[:, 0] + grad(v)[:, 1]
+
+
+# ----------------------------------------------------------------------------- SPH(2)
+class SPH2(NamedTuple):
+    """SPH(2) (eqs. 24-27, inverse of M restored) in linear-stencil form.
+
+    second: stencil for [phi_xx, phi_yy, phi_xy] (N, K, 3), the Espanol-Revenga stencil on
+        particles whose M_i was rejected by the guard;
+    gradient: the second-order gradient stencil (N, K, 2), the first-order one where M_i was
+        rejected;
+    ok: (N,) M_i accepted (and L_i accepted); cond: (N,) Frobenius condition number of M_i.
+    """
+
+    second: Stencil
+    gradient: Stencil
+    ok: jax.Array
+    cond: jax.Array
+
+
+def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_COND) -> SPH2:
+    """Builds the SPH(2) second-derivative and second-order gradient stencils (METHOD.md §2.3).
+
+        q_ij = [x^2, y^2, xy],  g_i^c = sum_k V_k q_ik[c] grad~w_ik,  p_ij = q_ij - r_ij . g_i
+        F_ij = r_ij . grad~w_ij / r^4,  M_i = sum_j V_j F_ij q_ij p_ij^T,  s_i = sum V F q (x) r
+        c_ij = 2 M_i^-1 (V_j F_ij q_ij - V_j s_i grad~w_ij)   -> [phi_xx, phi_yy, 2 phi_xy]
+        <grad phi>^2nd = <grad phi>^1st - 1/2 sum_c g_i^c D_c
+
+    Exact for quadratic fields at any particle with an accepted M_i (truncated support too).
+    """
+    q = jnp.stack([p.dx * p.dx, p.dy * p.dy, p.dx * p.dy], -1)  # (N, K, 3)
+    vg = jnp.stack([p.vol * c.gx, p.vol * c.gy], -1)  # (N, K, 2) = first-order coefficients
+    g = jnp.einsum("nkc,nkd->ncd", q, vg)  # (N, 3, 2)
+    pvec = q - (p.dx[..., None] * g[:, None, :, 0] + p.dy[..., None] * g[:, None, :, 1])
+    vf = jnp.where(p.mask, p.vol * (p.dx * c.gx + p.dy * c.gy) / p.r**4, 0.0)
+    m = jnp.einsum("nk,nkc,nkd->ncd", vf, q, pvec)
+    s = jnp.einsum("nk,nkc,nkd->ncd", vf, q, jnp.stack([p.dx, p.dy], -1))  # (N, 3, 2)
+    minv, ok, cond = _guarded_inverse(m, p.count, min_neighbors, max_cond)
+    ok = ok & c.ok
+    t = vf[..., None] * q - jnp.einsum("ncd,nkd->nkc", s, vg)
+    raw = 2.0 * jnp.einsum("nce,nke->nkc", minv, t)  # [xx, yy, 2xy]
+    grad2 = vg - 0.5 * jnp.einsum("ncd,nkc->nkd", g, raw)
+    second = raw * jnp.array([1.0, 1.0, 0.5], raw.dtype)
+    es = espanol_revenga_stencil(p).coef
+    okk = ok[:, None, None]
+    return SPH2(Stencil(p.idx, jnp.where(okk, second, es)),
+                Stencil(p.idx, jnp.where(okk, grad2, vg)), ok, cond)
+
+
+# ----------------------------------------------------------------------------- convenience
+SECOND_DERIVATIVE_MODELS = ("sph2", "espanol_revenga")
+
+
+@partial(jax.jit, static_argnames=("model",))
+def _second_derivatives(x, y, values, volumes, idx, h, model):
+    p = pairs(x, y, volumes, idx, h)
+    if model == "sph2":
+        st = sph2(p, corrected_kernel_gradient(p)).second
+    else:
+        st = espanol_revenga_stencil(p)
+    return st(values)
+
+
+def _check_cloud(points, volumes, h):
+    points = jnp.asarray(points)
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ValueError(f"points must have shape (N, 2), got {points.shape}")
+    n = points.shape[0]
+    if not bool(jnp.all(jnp.isfinite(points))):
+        raise ValueError("points contain NaN or inf; every position must be finite")
+    volumes = jnp.broadcast_to(jnp.asarray(volumes, points.dtype), (n,))
+    if not bool(jnp.all(volumes > 0)):
+        raise ValueError("volumes must be positive (V_j = m_j / rho_j [length^2])")
+    if not (np.isfinite(h) and h > 0):
+        raise ValueError(f"h (smoothing length) must be a positive length, got {h!r}")
+    return points, volumes
+
+
+def cloud_neighbors(points, h, *, skin=0.0):
+    """Allocates a Dense neighbor list (cutoff 2h) for a bare point cloud (N, 2)."""
+    points = jnp.asarray(points)
+    cut = kernels.SUPPORT * float(h)
+    lower, upper = box_around(points[:, 0], points[:, 1], cut + skin)
+    search = NeighborSearch(lower, upper, cut, skin)
+    nbrs = search.allocate(points[:, 0], points[:, 1])
+    if bool(overflowed(nbrs)):  # cannot happen at allocation; kept as a hard guarantee
+        raise RuntimeError("neighbor list overflowed at allocation")
+    return search, nbrs
+
+
+def second_derivatives(points, values, volumes, h, model="sph2"):
+    """Second derivatives of a field sampled on a bare 2D point cloud.
+
+    Args:
+      points: (N, 2) positions [length].
+      values: (N,) field values.
+      volumes: (N,) or scalar particle volumes V = m / rho [length^2].
+      h: smoothing length [length]; the M4 kernel support is 2h.
+      model: "sph2" (eqs. 24-27, exact for quadratics) or "espanol_revenga" (eq. 23).
+
+    Returns:
+      (N, 3) array [phi_xx, phi_yy, phi_xy].
+    """
+    if model not in SECOND_DERIVATIVE_MODELS:
+        raise ValueError(f"model must be one of {SECOND_DERIVATIVE_MODELS}, got {model!r}")
+    points, volumes = _check_cloud(points, volumes, h)
+    values = jnp.asarray(values, points.dtype)
+    if values.shape != (points.shape[0],):
+        raise ValueError(f"values must have shape ({points.shape[0]},), got {values.shape}")
+    _, nbrs = cloud_neighbors(points, h)
+    return _second_derivatives(points[:, 0], points[:, 1], values, volumes, nbrs.idx,
+                               jnp.asarray(h, points.dtype), model)
