@@ -108,6 +108,37 @@ class Sinusoidal(Bathymetry):
         return self.amplitude * self._k() ** 2 * jnp.sin(self._k() * x)
 
 
+@_pytree
+class Polynomial(Bathymetry):
+    """h(x) = sum_k coeffs[k] x^k (e.g. the parabola c x^2 of the exactness tests).
+
+    coeffs: (n,) [length^(1-k)], lowest order first.
+    """
+
+    coeffs: jax.Array
+
+    def __post_init__(self):
+        c = _concrete(self.coeffs)
+        if c is not None:
+            _require(c.ndim == 1 and c.size >= 1 and np.all(np.isfinite(c)),
+                     f"Polynomial.coeffs must be a finite 1-D array, got {self.coeffs!r}")
+
+    def _c(self):
+        return jnp.asarray(self.coeffs)
+
+    def h(self, x):
+        return jnp.polyval(self._c()[::-1], x)
+
+    def dh(self, x):
+        c = self._c()
+        return jnp.polyval((c[1:] * jnp.arange(1, c.shape[0]))[::-1], x) if c.shape[0] > 1 else jnp.zeros_like(x)
+
+    def d2h(self, x):
+        c = self._c()
+        k = jnp.arange(2, c.shape[0])
+        return jnp.polyval((c[2:] * k * (k - 1))[::-1], x) if c.shape[0] > 2 else jnp.zeros_like(x)
+
+
 # Smooth ramp: the ramp max(s, 0) convolved with the biweight kernel
 # K(s) = 15/(16 w) (1 - (s/w)^2)^2 on [-w, w]. R'' = K is continuous, so the result is C^2
 # (in fact C^3), equals max(s, 0) for |s| >= w and keeps the area under the profile.

@@ -45,5 +45,7 @@ def grad_w(dx, dy, h):
 
     Returns (gx, gy) = -W'(r) r_ij / r, each of the shape of dx [1/length^3].
     """
-    f = -dw_over_r(jnp.sqrt(dx * dx + dy * dy), h)
+    r2 = dx * dx + dy * dy
+    r = jnp.sqrt(jnp.where(r2 > 0, r2, 1.0))  # guarded: no NaN derivative at r = 0
+    f = -jnp.where(r2 > 0, dw_over_r(r, h), dw_over_r(0.0, h))
     return f * dx, f * dy

@@ -1,0 +1,69 @@
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jaxsph.neighbors import NeighborSearch, brute_force_pairs, list_pairs, overflowed
+
+CUT = 1.0
+SEARCH = NeighborSearch((0.0, 0.0), (12.0, 10.0), CUT, skin=0.3)
+update = jax.jit(SEARCH.update)
+
+
+def within(pairs, x, y, cut):
+    return {(i, j) for i, j in pairs if np.hypot(x[j] - x[i], y[j] - y[i]) < cut}
+
+
+def cloud(seed, n=600):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(0.5, 11.5, n), rng.uniform(0.5, 9.5, n)
+
+
+def test_pairs_match_brute_force():
+    x, y = cloud(0)
+    nbrs = SEARCH.allocate(x, y)
+    assert not bool(overflowed(nbrs))
+    # the list holds exactly the pairs within cutoff + skin
+    assert list_pairs(nbrs) == brute_force_pairs(x, y, CUT + SEARCH.skin)
+
+
+def test_skin_reuse_and_rebuild():
+    x, y = cloud(1)
+    nbrs = SEARCH.allocate(x, y)
+    rng = np.random.default_rng(2)
+    # small moves (< skin/2): no rebuild, yet every pair within the cutoff is still present
+    x2, y2 = x + rng.uniform(-0.1, 0.1, x.size), y + rng.uniform(-0.1, 0.1, x.size)
+    assert not bool(SEARCH.needs_rebuild(x2, y2, nbrs))
+    n2 = update(x2, y2, nbrs)
+    np.testing.assert_array_equal(np.asarray(n2.reference_position), np.asarray(nbrs.reference_position))
+    assert brute_force_pairs(x2, y2, CUT) <= list_pairs(n2)
+    # one large move: rebuilt, exact again
+    x3 = x2.copy(); x3[5] += 0.4
+    assert bool(SEARCH.needs_rebuild(x3, y2, n2))
+    n3 = update(x3, y2, n2)
+    assert list_pairs(n3) == brute_force_pairs(x3, y2, CUT + SEARCH.skin)
+
+
+def test_overflow_is_reported_then_fixed_by_reallocation():
+    x, y = cloud(3)
+    nbrs = SEARCH.allocate(x, y)
+    # squeeze a third of the particles into a small cluster: far more neighbors than allocated
+    xc, yc = x.copy(), y.copy()
+    xc[:200] = 6.0 + 0.3 * (xc[:200] - 6.0) / 6.0
+    yc[:200] = 5.0 + 0.3 * (yc[:200] - 5.0) / 5.0
+    n2 = update(xc, yc, nbrs)
+    assert bool(overflowed(n2)), "an overflowing update must raise the overflow bit"
+    exact = brute_force_pairs(xc, yc, CUT + SEARCH.skin)
+    assert not exact <= list_pairs(n2)  # pairs really were dropped: the bit is the only signal
+    n3 = SEARCH.allocate(xc, yc)
+    assert not bool(overflowed(n3))
+    assert list_pairs(n3) == exact
+
+
+def test_outside_box_and_bad_config():
+    with pytest.raises(ValueError, match="outside the box"):
+        SEARCH.allocate(np.array([1.0, 13.0]), np.array([1.0, 1.0]))
+    with pytest.raises(ValueError, match="cutoff"):
+        NeighborSearch((0.0, 0.0), (1.0, 1.0), -1.0)
+    with pytest.raises(ValueError, match="upper > lower"):
+        NeighborSearch((0.0, 0.0), (0.0, 1.0), 0.1)

@@ -1,0 +1,172 @@
+"""Accuracy of the operator library (METHOD.md §2, checks T1 and T2), float64."""
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jaxsph import accuracy as acc
+from jaxsph import operators as op
+
+
+@pytest.mark.parametrize("h_over_d0", [1.2, 1.5])
+@pytest.mark.parametrize("jitter,spread", [(0.0, 0.0), (0.3, 0.3)])
+def test_sph2_exact_on_quadratics(h_over_d0, jitter, spread):
+    x, y, vol = acc.jittered_lattice(24, 24, 1.0, jitter, seed=0, volume_spread=spread)
+    e = acc.model_errors(x, y, vol, 1.0, acc.quadratic, h_over_d0=h_over_d0)
+    # interior and truncated-support (edge / free-surface-like) particles alike
+    assert max(e["sph2"]) <= 1e-9, e["sph2"]
+    assert max(e["gradient_2nd"]) <= 1e-9, e["gradient_2nd"]
+    # the 0th-order models are not exact on disorder (METHOD.md T1: 0.08-88 interior)
+    if jitter:
+        assert e["espanol_revenga"][0] > 1e-2 and e["laplacian_eq6"][0] > 1e-2
+
+
+def _ops(x, y, vol, phi, h=1.2):
+    nbrs = acc.lattice_neighbors(x, y, h)
+    return nbrs, acc.all_operators(jnp.asarray(x), jnp.asarray(y), jnp.asarray(vol), nbrs.idx,
+                                   jnp.asarray(h), jnp.asarray(phi))
+
+
+def test_first_order_gradient_and_divergence_exact_for_linear_fields():
+    x, y, vol = acc.jittered_lattice(24, 24, 1.0, 0.3, seed=4, volume_spread=0.3)
+    phi = 0.4 * x - 1.1 * y + 3.0
+    _, out = _ops(x, y, vol, phi)
+    np.testing.assert_allclose(np.asarray(out["grad1"]), np.broadcast_to([0.4, -1.1], (x.size, 2)),
+                               atol=1e-10)
+    nbrs = acc.lattice_neighbors(x, y, 1.2)
+    p = op.pairs(jnp.asarray(x), jnp.asarray(y), jnp.asarray(vol), nbrs.idx, 1.2)
+    g = op.first_order_gradient_stencil(p, op.corrected_kernel_gradient(p))
+    div = op.divergence(g, jnp.asarray(2 * x + y), jnp.asarray(x - 0.5 * y))
+    np.testing.assert_allclose(np.asarray(div), 1.5, atol=1e-10)
+
+
+def test_stencil_form_equals_direct_eq24():
+    """c_ij applied to phi equals 2 M^-1 b computed directly from eqs. (24)-(27)."""
+    x, y, vol = acc.jittered_lattice(24, 24, 1.0, 0.3, seed=5, volume_spread=0.3)
+    phi, _, _ = acc.smooth_field(x / 8, y / 8)
+    nbrs = acc.lattice_neighbors(x, y, 1.2)
+    p = op.pairs(jnp.asarray(x), jnp.asarray(y), jnp.asarray(vol), nbrs.idx, 1.2)
+    c = op.corrected_kernel_gradient(p)
+    s = op.sph2(p, c)
+    got = np.asarray(s.second(jnp.asarray(phi)))
+    P = jax.tree.map(np.asarray, p)
+    gx, gy, ok = np.asarray(c.gx), np.asarray(c.gy), np.asarray(s.ok)
+    dphi = np.where(P.mask, phi[np.minimum(P.idx, x.size - 1)] - phi[:, None], 0.0)
+    for i in np.nonzero(ok)[0][::37]:
+        m = P.mask[i]
+        dx, dy, v, f = P.dx[i, m], P.dy[i, m], P.vol[i, m], dphi[i, m]
+        gwx, gwy = gx[i, m], gy[i, m]
+        grad1 = np.array([np.sum(v * f * gwx), np.sum(v * f * gwy)])
+        q = np.stack([dx * dx, dy * dy, dx * dy])
+        g = np.stack([np.array([np.sum(v * qq * gwx), np.sum(v * qq * gwy)]) for qq in q])
+        pv = q - (dx[None] * g[:, :1] + dy[None] * g[:, 1:])
+        F = (dx * gwx + dy * gwy) / np.hypot(dx, dy) ** 4
+        M = (v * F * q) @ pv.T
+        b = (v * F * q) @ (f - (dx * grad1[0] + dy * grad1[1]))
+        d = 2 * np.linalg.solve(M, b)
+        np.testing.assert_allclose(got[i], [d[0], d[1], d[2] / 2], rtol=1e-9, atol=1e-12)
+
+
+def test_convergence_under_disorder(report):
+    d0s, table, orders = acc.convergence_table(resolutions=(10, 20, 40, 80), jitter=0.2)
+    assert orders["sph2_laplacian"] >= 0.9, (table["sph2_laplacian"], orders)
+    assert all(np.diff(table["sph2_laplacian"]) < 0)
+    assert orders["gradient_2nd"] >= 1.8, orders
+    assert orders["gradient_1st"] >= 0.9, orders
+    for k in ("sph2_laplacian", "espanol_revenga_laplacian", "laplacian_eq6", "gradient_1st", "gradient_2nd"):
+        report(f"T2 convergence, jitter 0.2 d0, d0 = 1/10..1/80: {k}: RMS errors "
+               + ", ".join(f"{e:.3g}" for e in table[k]) + f"; fitted order {orders[k]:.2f}")
+
+
+def test_zeroth_order_models_on_regular_lattice():
+    """Eqs. (3), (4), (22) on an unjittered lattice, interior particles."""
+    x, y, vol = acc.jittered_lattice(24, 24, 1.0, 0.0)
+    h = 1.2
+    nbrs = acc.lattice_neighbors(x, y, h)
+    p = op.pairs(jnp.asarray(x), jnp.asarray(y), jnp.asarray(vol), nbrs.idx, h)
+    inner = acc.interior(x, y, 2 * h)
+    one = jnp.ones(x.size)
+    np.testing.assert_allclose(np.asarray(op.interpolate(p, one, jnp.asarray(vol), h))[inner], 0.99976, atol=1e-5)
+    rho = op.density(p, jnp.asarray(vol), h)  # mass = volume (rho0 = 1)
+    np.testing.assert_allclose(np.asarray(rho)[inner], 0.99976, atol=1e-5)
+    pres = jnp.asarray(3.0 - 2.0 * y)
+    g4 = np.asarray(op.gradient_stencil(p)(pres))[inner]
+    gm = np.asarray(op.monaghan_pressure_gradient(p, pres, jnp.ones(x.size), jnp.asarray(vol)))[inner]
+    np.testing.assert_allclose(gm, g4, atol=1e-10)  # symmetric lattice: sum_j V grad_w = 0
+    # eq. (4) returns L . grad p: on a lattice with h = 1.2 d0 the moment L_yy is 0.9908, not 1
+    lyy = np.asarray(op.correction_matrix(p))[inner, 1, 1]
+    assert np.all(np.abs(lyy - 1) < 0.01)
+    np.testing.assert_allclose(g4[:, 1], -2.0 * lyy, rtol=1e-12)
+    np.testing.assert_allclose(g4[:, 0], 0.0, atol=1e-12)
+
+
+def test_guard_never_nan_and_reports_fallback():
+    # a lattice patch, one isolated particle and a collinear row: rejected correction matrices
+    x, y, vol = acc.jittered_lattice(8, 8, 1.0, 0.1, seed=2)
+    x = np.concatenate([x, [30.0], 40.0 + np.arange(8) * 0.9])
+    y = np.concatenate([y, [30.0], np.full(8, 40.0)])
+    vol = np.ones(x.size)
+    phi = jnp.asarray(x**2 + y)
+    nbrs = acc.lattice_neighbors(x, y, 1.2)
+
+    def f(xx, yy, ph):
+        p = op.pairs(xx, yy, jnp.asarray(vol), nbrs.idx, 1.2)
+        c = op.corrected_kernel_gradient(p)
+        s = op.sph2(p, c)
+        return s.second(ph), s.gradient(ph), c.ok, s.ok
+
+    d2, g2, okL, okM = f(jnp.asarray(x), jnp.asarray(y), phi)
+    assert np.all(np.isfinite(np.asarray(d2))) and np.all(np.isfinite(np.asarray(g2)))
+    assert not np.any(np.asarray(okM)[64:]) and not np.any(np.asarray(okL)[64:])
+    assert np.all(np.asarray(okM)[:64][acc.interior(x[:64], y[:64], 2.4)])
+    loss = lambda xx, yy, ph: jnp.sum(f(xx, yy, ph)[0] ** 2) + jnp.sum(f(xx, yy, ph)[1] ** 2)
+    grads = jax.grad(loss, argnums=(0, 1, 2))(jnp.asarray(x), jnp.asarray(y), phi)
+    assert all(np.all(np.isfinite(np.asarray(g))) for g in grads)
+
+
+def test_differentiable_in_positions_and_values():
+    x, y, vol = acc.jittered_lattice(10, 10, 1.0, 0.2, seed=3)
+    phi, _, _ = acc.smooth_field(x / 5, y / 5)
+    nbrs = acc.lattice_neighbors(x, y, 1.2)
+
+    def loss(xx, ph):
+        p = op.pairs(xx, jnp.asarray(y), jnp.asarray(vol), nbrs.idx, 1.2)
+        s = op.sph2(p, op.corrected_kernel_gradient(p))
+        return jnp.sum(s.second(ph) ** 2) + jnp.sum(s.gradient(ph) ** 2)
+
+    gx, gp = jax.grad(loss, argnums=(0, 1))(jnp.asarray(x), jnp.asarray(phi))
+    rng = np.random.default_rng(0)
+    for g, arg in ((gx, 0), (gp, 1)):
+        t = rng.normal(size=x.size)
+        eps = 1e-6
+        a = [jnp.asarray(x), jnp.asarray(phi)]
+        ap, am = list(a), list(a)
+        ap[arg] = a[arg] + eps * t
+        am[arg] = a[arg] - eps * t
+        fd = (loss(*ap) - loss(*am)) / (2 * eps)
+        assert float(jnp.dot(g, t)) == pytest.approx(float(fd), rel=1e-6)
+
+
+def test_second_derivatives_api():
+    x, y, vol = acc.jittered_lattice(16, 16, 0.1, 0.3, seed=7, volume_spread=0.2)
+    pts = np.stack([x, y], -1)
+    phi, _, second = acc.quadratic(x, y)
+    d = op.second_derivatives(pts, phi, vol, 0.12)
+    assert d.shape == (x.size, 3)
+    inner = acc.interior(x, y, 0.24)
+    np.testing.assert_allclose(np.asarray(d)[inner], second[inner], atol=1e-8)
+    es = op.second_derivatives(pts, phi, vol, 0.12, model="espanol_revenga")
+    assert es.shape == (x.size, 3) and np.all(np.isfinite(np.asarray(es)))
+    with pytest.raises(ValueError, match="model must be one of"):
+        op.second_derivatives(pts, phi, vol, 0.12, model="morris")
+    with pytest.raises(ValueError, match=r"points must have shape \(N, 2\)"):
+        op.second_derivatives(pts[:, :1], phi, vol, 0.12)
+    bad = pts.copy(); bad[3, 0] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        op.second_derivatives(bad, phi, vol, 0.12)
+    with pytest.raises(ValueError, match="volumes must be positive"):
+        op.second_derivatives(pts, phi, -vol, 0.12)
+    with pytest.raises(ValueError, match="smoothing length"):
+        op.second_derivatives(pts, phi, vol, -0.1)
+    with pytest.raises(ValueError, match="values must have shape"):
+        op.second_derivatives(pts, phi[:-1], vol, 0.12)
