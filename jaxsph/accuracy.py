@@ -143,3 +143,35 @@ def convergence_table(resolutions=(10, 20, 40, 80), jitter=0.2, seed=1):
             table.setdefault(k, []).append(e)
         d0s.append(d0)
     return d0s, table, {k: fitted_order(d0s, v) for k, v in table.items()}
+
+
+@jax.jit
+def transformed_operators(xi, zeta, vol, idx, h, bathymetry, phi):
+    """Physical derivatives of phi sampled at computational positions (xi, zeta).
+
+    Returns a dict: grad1 / grad2 (N, 2) physical gradients [phi_x, phi_y] from the 1st / 2nd
+    order computational gradient; lap_sph2 (c_trans . D^ with SPH(2) and the 2nd-order phi_zeta),
+    lap_sph2_g1 (with the 1st-order phi_zeta, the solver's default), lap_es (Espanol-Revenga with
+    the 1st-order phi_zeta), lap_stencil (the single-stencil form of lap_sph2_g1), ok (N,).
+    """
+    from . import coordinates as co
+
+    p = op.pairs(xi, zeta, vol, idx, h)
+    c = op.corrected_kernel_gradient(p)
+    s = op.sph2(p, c)
+    hp, hpp = bathymetry.dh(xi), bathymetry.d2h(xi)
+    g1 = op.first_order_gradient_stencil(p, c)(phi)
+    g2 = s.gradient(phi)
+    d2 = s.second(phi)
+    es = op.espanol_revenga_stencil(p)(phi)
+    lap = co.laplacian_stencil(s.second, op.first_order_gradient_stencil(p, c), hp, hpp)
+    return dict(grad1=co.physical_gradient(g1, hp), grad2=co.physical_gradient(g2, hp),
+                lap_sph2=co.physical_laplacian(d2, g2, hp, hpp),
+                lap_sph2_g1=co.physical_laplacian(d2, g1, hp, hpp),
+                lap_es=co.physical_laplacian(es, g1, hp, hpp), lap_stencil=lap(phi)[:, 0], ok=s.ok)
+
+
+def computational_lattice(nx, nz, d0, jitter, seed=0, origin=(0.0, 0.0)):
+    """A jittered (xi, zeta) lattice with volumes d0^2 (det J = 1) and its neighbor list."""
+    xi, zeta, vol = jittered_lattice(nx, nz, d0, jitter, seed=seed, origin=origin)
+    return xi, zeta, vol, lattice_neighbors(xi, zeta, H_OVER_D0 * d0)

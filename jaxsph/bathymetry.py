@@ -19,11 +19,11 @@ import numpy as np
 
 
 def _concrete(v):
-    """v as a NumPy float array, or None when v is a tracer or not numeric."""
-    try:
-        return np.asarray(v, dtype=float)
-    except Exception:  # tracers, object() placeholders used by JAX internals
+    """v as a NumPy float array, or None when v is a tracer (a user building a bathymetry
+    inside a jitted function: then only the values' shapes are known)."""
+    if isinstance(v, jax.core.Tracer):
         return None
+    return np.asarray(v, dtype=float)
 
 
 def _require(ok, msg):
@@ -51,9 +51,25 @@ class Bathymetry:
 
 
 def _pytree(cls):
+    """Frozen dataclass whose fields are all pytree leaves.
+
+    Unflattening bypasses __init__, so validation runs only when a user builds the object, not
+    when JAX rebuilds it from tracers, cotangents or placeholders.
+    """
     cls = dataclasses.dataclass(frozen=True)(cls)
-    fields = [f.name for f in dataclasses.fields(cls)]
-    return jax.tree_util.register_dataclass(cls, data_fields=fields, meta_fields=[])
+    fields = tuple(f.name for f in dataclasses.fields(cls))
+
+    def flatten(obj):
+        return tuple(getattr(obj, f) for f in fields), None
+
+    def unflatten(_, leaves):
+        obj = object.__new__(cls)
+        for f, v in zip(fields, leaves):
+            object.__setattr__(obj, f, v)
+        return obj
+
+    jax.tree_util.register_pytree_node(cls, flatten, unflatten)
+    return cls
 
 
 @_pytree
