@@ -1,0 +1,125 @@
+"""Matrix-free Krylov solves for the pressure Poisson equation (METHOD.md §8).
+
+``solve(matvec, b, x0, method=...)`` returns the solution with the achieved true residual
+||b - A x|| / ||b|| and the iteration count, which jax.scipy.sparse.linalg does not report.
+
+* "bicgstab" (default) and "cg": the preconditioned algorithms of jax.scipy.sparse.linalg,
+  re-stated here so that they also return their iteration count, wrapped in
+  ``lax.custom_linear_solve``: their derivative is the implicit one (a solve with the transposed
+  operator), never an unrolled loop. bicgstab's transpose solve uses the true transpose, so its
+  gradient is right for the non-symmetric SPH(2) and transformed operators; "cg" declares the
+  operator symmetric, so on a non-symmetric system its gradient is wrong even when its forward
+  solve converges: use it only with symmetric operators (Morris eq. 6 without transformation).
+* "scipy_bicgstab", "scipy_gmres", "scipy_cg": jax.scipy.sparse.linalg itself (iterations
+  reported as -1).
+
+Every result carries the true residual, recomputed from the returned x, so a solve that has not
+converged is detected, never silently accepted.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+from jax import lax
+from jax.scipy.sparse import linalg as jsl
+
+METHODS = ("bicgstab", "cg", "scipy_bicgstab", "scipy_gmres", "scipy_cg")
+
+
+class SolveResult(NamedTuple):
+    x: jax.Array
+    iterations: jax.Array  # int32; -1 where the backend does not report it
+    residual: jax.Array  # true relative residual ||b - A x|| / ||b|| (absolute if b = 0)
+
+
+def _bicgstab(a, b, x0, m, tol, maxiter):
+    atol2 = tol**2 * jnp.vdot(b, b)
+
+    def cond(val):
+        x, r, *_, k = val
+        return (jnp.vdot(r, r) > atol2) & (k < maxiter) & (k >= 0)
+
+    def body(val):
+        x, r, rhat, alpha, omega, rho, p, q, k = val
+        rho_ = jnp.vdot(rhat, r)
+        beta = rho_ / rho * alpha / omega
+        p_ = r + beta * (p - omega * q)
+        phat = m(p_)
+        q_ = a(phat)
+        alpha_ = rho_ / jnp.vdot(rhat, q_)
+        s = r - alpha_ * q_
+        early = jnp.vdot(s, s) < atol2
+        shat = m(s)
+        t = a(shat)
+        omega_ = jnp.vdot(t, s) / jnp.vdot(t, t)
+        x_ = jnp.where(early, x + alpha_ * phat, x + alpha_ * phat + omega_ * shat)
+        r_ = jnp.where(early, s, s - omega_ * t)
+        k_ = jnp.where((omega_ == 0) | (alpha_ == 0) | (rho_ == 0), -k - 1, k + 1)
+        return x_, r_, rhat, alpha_, omega_, rho_, p_, q_, k_
+
+    r0 = b - a(x0)
+    one = jnp.ones((), b.dtype)
+    x, *_, k = lax.while_loop(cond, body, (x0, r0, r0, one, one, one, r0, r0, jnp.int32(0)))
+    return x, jnp.abs(k)  # a breakdown (negative k) still reports how far it got
+
+
+def _cg(a, b, x0, m, tol, maxiter):
+    atol2 = tol**2 * jnp.vdot(b, b)
+
+    def cond(val):
+        x, r, gamma, p, k = val
+        return (jnp.vdot(r, r) > atol2) & (k < maxiter)
+
+    def body(val):
+        x, r, gamma, p, k = val
+        ap = a(p)
+        alpha = gamma / jnp.vdot(p, ap)
+        x_ = x + alpha * p
+        r_ = r - alpha * ap
+        z_ = m(r_)
+        gamma_ = jnp.vdot(r_, z_)
+        return x_, r_, gamma_, z_ + gamma_ / gamma * p, k + 1
+
+    r0 = b - a(x0)
+    z0 = m(r0)
+    x, *_, k = lax.while_loop(cond, body, (x0, r0, jnp.vdot(r0, z0), z0, jnp.int32(0)))
+    return x, k
+
+
+def _implicit(kernel, matvec, b, x0, precond, tol, maxiter, symmetric):
+    """Wraps a Krylov kernel in custom_linear_solve (implicit differentiation)."""
+
+    def solve(a, rhs):
+        return kernel(a, rhs, lax.stop_gradient(x0), precond, tol, maxiter)
+
+    def transpose_solve(at, rhs):
+        # the Jacobi preconditioner is diagonal, hence its own transpose
+        return kernel(at, rhs, jnp.zeros_like(rhs), precond, tol, maxiter)
+
+    return lax.custom_linear_solve(matvec, b, solve, transpose_solve=transpose_solve,
+                                   symmetric=symmetric, has_aux=True)
+
+
+def solve(matvec, b, x0, *, method="bicgstab", precond=None, tol=1e-8, maxiter=1000,
+          restart=50) -> SolveResult:
+    """Solves A x = b for a linear ``matvec``; b, x0 (n,). precond: x -> M x (e.g. Jacobi)."""
+    if method not in METHODS:
+        raise ValueError(f"PPE solver must be one of {METHODS}, got {method!r}")
+    m = precond if precond is not None else (lambda v: v)
+    if method == "bicgstab":
+        x, k = _implicit(_bicgstab, matvec, b, x0, m, tol, maxiter, False)
+    elif method == "cg":
+        x, k = _implicit(_cg, matvec, b, x0, m, tol, maxiter, True)
+    else:
+        kw = dict(x0=x0, tol=tol, atol=0.0, maxiter=maxiter, M=m)
+        if method == "scipy_gmres":
+            kw.update(restart=restart, solve_method="batched")
+        fn = {"scipy_bicgstab": jsl.bicgstab, "scipy_gmres": jsl.gmres, "scipy_cg": jsl.cg}[method]
+        x, _ = fn(matvec, b, **kw)
+        k = jnp.int32(-1)
+    r = b - matvec(x)
+    bn = jnp.linalg.norm(b)
+    res = jnp.linalg.norm(r) / jnp.where(bn > 0, bn, 1.0)
+    return SolveResult(x, k, lax.stop_gradient(res))

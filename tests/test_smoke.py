@@ -1,0 +1,25 @@
+"""Smoke runs of the demo and the benchmark at tiny size, so neither can rot."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_demo_runs(capsys):
+    from jaxsph import cli
+
+    assert cli.main(["demo", "--resolutions", "10", "20", "40"]) == 0
+    out = capsys.readouterr().out
+    assert "sph2" in out and "order" in out
+
+
+def test_operator_benchmark_smoke(tmp_path):
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "operators.py"), "--sizes", "900",
+                        "--repeats", "1", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    data = json.loads((tmp_path / "operators.json").read_text())
+    assert {row["dtype"] for row in data["rows"]} == {"float32", "float64"}
+    assert all(row["stencil_sph2"] > 0 for row in data["rows"])
+    assert (tmp_path / "operators.png").exists()
