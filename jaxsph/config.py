@@ -1,0 +1,129 @@
+"""The three kinds of solver input, kept apart (STYLE.md item 2).
+
+* ``Config``: static, hashable choices and sizes (scheme, operator guards, stabilizers, solver);
+  a jit static argument, so changing it recompiles and features it switches off are compiled out.
+* ``Params``: a pytree of everything one may differentiate (bathymetry, viscosity, alpha,
+  gravity, density, time step).
+* ``State`` (see ``jaxsph.state``): the arrays carried through the time loop.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from typing import NamedTuple
+
+import numpy as np
+
+from .bathymetry import Bathymetry
+
+SCHEMES = ("2nd-1st", "0th-0th")  # paper Table 1
+DTYPES = ("float64", "float32")
+
+
+class Params(NamedTuple):
+    """Traced (differentiable) parameters.
+
+    bathymetry: h(x) pytree [length]; nu: kinematic viscosity [length^2/s]; alpha: the PPE
+    relaxation coefficient of eq. (11) [-]; gravity: g [length/s^2] (acting along -y);
+    rho0: reference density [mass/length^3]; dt: the time step, or its upper bound with
+    ``Config.adaptive_dt`` [s].
+    """
+
+    bathymetry: Bathymetry
+    nu: float
+    alpha: float
+    gravity: float
+    rho0: float
+    dt: float
+
+
+def _positive(name, v):
+    if not (np.isfinite(v) and v > 0):
+        raise ValueError(f"Config.{name} must be > 0, got {v!r}")
+
+
+@dataclasses.dataclass(frozen=True)
+class Config:
+    """Static solver configuration (hashable).
+
+    Geometry: d0 particle spacing [length]; h_over_d0 smoothing length / d0 (METHOD.md §1);
+    box_lower / box_upper the neighbor-search box in (xi, zeta) [length] (a particle leaving it
+    stops the run); walls (xi_min, xi_max, zeta_min) of the closed tank [length]: a fluid
+    particle beyond them has penetrated a wall.
+    Operators: scheme "2nd-1st" or "0th-0th" (Table 1); transform False compiles the coordinate
+    transformation out (flat bed); min_neighbors / max_cond the correction-matrix guard.
+    Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle.
+    PPE: ppe_solver (krylov.METHODS), ppe_tol (relative residual target), ppe_accept (a larger
+    true residual stops the run), ppe_maxiter.
+    Stabilizers (METHOD.md §6), each switchable: xsph / xsph_eps (free-surface particles only);
+    dynamic_stabilizer / ds_distance (x d0) / ds_kappa; shifting / shifting_coeff (D = A h^2) /
+    shifting_cap (x d0 per step).
+    Time step: adaptive_dt with courant (|v| dt / d0 <= courant) and the viscous and force limits;
+    dt_min a floor below which the run stops.
+    skin: Verlet skin of the neighbor list (x d0). dtype: "float64" or "float32" (the PPE is
+    solved in float64 either way).
+    """
+
+    d0: float
+    box_lower: tuple[float, float]
+    box_upper: tuple[float, float]
+    walls: tuple[float, float, float]
+    scheme: str = "2nd-1st"
+    h_over_d0: float = 1.2
+    transform: bool = True
+    min_neighbors: int = 6
+    max_cond: float = 1e6
+    free_surface_beta: float = 0.97
+    ppe_solver: str = "bicgstab"
+    ppe_tol: float = 1e-9
+    ppe_accept: float = 1e-6
+    ppe_maxiter: int = 2000
+    xsph: bool = True
+    xsph_eps: float = 0.01
+    dynamic_stabilizer: bool = True
+    ds_distance: float = 0.9
+    ds_kappa: float = 0.2
+    shifting: bool = True
+    shifting_coeff: float = 0.2
+    shifting_cap: float = 0.1
+    adaptive_dt: bool = False
+    courant: float = 0.2
+    skin: float = 0.3
+    dtype: str = "float64"
+
+    def __post_init__(self):
+        from .krylov import METHODS
+
+        _positive("d0", self.d0)
+        _positive("h_over_d0", self.h_over_d0)
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"Config.scheme must be one of {SCHEMES}, got {self.scheme!r}")
+        if self.ppe_solver not in METHODS:
+            raise ValueError(f"Config.ppe_solver must be one of {METHODS}, got {self.ppe_solver!r}")
+        if self.dtype not in DTYPES:
+            raise ValueError(f"Config.dtype must be one of {DTYPES}, got {self.dtype!r}")
+        if not 0 < self.free_surface_beta < 1:
+            raise ValueError(f"Config.free_surface_beta must be in (0, 1), got {self.free_surface_beta!r}")
+        for name in ("ppe_tol", "ppe_accept", "xsph_eps", "ds_distance", "ds_kappa", "shifting_coeff",
+                     "shifting_cap", "courant", "max_cond"):
+            _positive(name, getattr(self, name))
+        if self.skin < 0:
+            raise ValueError(f"Config.skin must be >= 0, got {self.skin!r}")
+        if self.ppe_maxiter < 1:
+            raise ValueError(f"Config.ppe_maxiter must be >= 1, got {self.ppe_maxiter!r}")
+
+    @property
+    def h(self) -> float:
+        return self.h_over_d0 * self.d0
+
+    def to_json(self) -> str:
+        return json.dumps(dataclasses.asdict(self))
+
+
+def check_params(params: Params):
+    """ValueError naming the parameter when a physical parameter is out of range."""
+    for name, lo, strict in (("nu", 0.0, False), ("alpha", 0.0, False), ("gravity", 0.0, False),
+                             ("rho0", 0.0, True), ("dt", 0.0, True)):
+        v = float(getattr(params, name))
+        if not np.isfinite(v) or v < lo or (strict and v <= lo):
+            raise ValueError(f"Params.{name} must be {'>' if strict else '>='} {lo}, got {v!r}")

@@ -1,0 +1,183 @@
+"""The projection-method ISPH step and the pure, jit-compiled time loop (METHOD.md §4-5).
+
+One step (paper §2-4, corrected as in METHOD.md):
+  1. neighbor list update in (xi, zeta) (reused through the skin)
+  2. geometry: W, grad_w, first-order correction (eq. 21), SPH(2) (eqs. 24-27) or
+     Espanol-Revenga (eq. 23) stencils, the transformed Laplacian c_trans . D^ (eq. 17)
+  3. <rho>_i and free-surface flags (<rho>_i < beta rho0_ref)
+  4. predictor v* = v + dt (nu c_trans . D^ v + g)                       (eqs. 8, 19)
+  5. PPE with relaxation (eq. 11, corrected sign), walls extrapolated     (jaxsph.pressure)
+  6. corrector v = v* - dt/rho0 J grad^ p (1st-order model or Monaghan eq. 22)   (eq. 10)
+  7. XSPH on free-surface particles, dynamic stabilizer
+  8. advection d xi/dt = u, d zeta/dt = v - h' u
+  9. optimized particle shifting in (xi, zeta) with a Taylor correction of the velocity
+Features a scene switches off in ``Config`` are not traced at all.
+
+``simulate`` is the pure function gradients go through: lax.scan over ``make_step``.
+"""
+from __future__ import annotations
+
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax import lax
+
+from . import coordinates as co
+from . import kernels
+from . import operators as op
+from . import pressure, stabilization
+from . import state as st
+from .config import Config, Params
+from .neighbors import NeighborSearch, overflowed
+
+
+def search_for(config: Config) -> NeighborSearch:
+    """The neighbor search a configuration implies (cutoff 2h, skin in units of d0)."""
+    return NeighborSearch(config.box_lower, config.box_upper, kernels.SUPPORT * config.h,
+                          skin=config.skin * config.d0)
+
+
+def reference_density(config: Config, rho0=1.0) -> float:
+    """rho0_ref = sum_j m_j W_ij at a full-support lattice particle (METHOD.md §1)."""
+    n = int(np.ceil(2 * config.h_over_d0)) + 1
+    i, j = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1))
+    r = np.hypot(i, j).ravel() * config.d0
+    with jax.ensure_compile_time_eval():
+        return float(rho0 * np.sum(np.asarray(kernels.w(jnp.asarray(r), config.h))) * config.d0**2)
+
+
+def make_step(config: Config):
+    """Returns step((state, nbrs), params) -> ((state, nbrs), info), pure and jittable."""
+    search = search_for(config)
+    d0, h = config.d0, config.h
+    vol0 = d0 * d0
+    lattice_ratio = reference_density(config)  # rho0_ref / rho0
+    guard = dict(min_neighbors=config.min_neighbors, max_cond=config.max_cond)
+    xi_min, xi_max, zeta_min = config.walls
+
+    def step(carry, params: Params):
+        s, nbrs = carry
+        nbrs = search.update(s.xi, s.zeta, nbrs)
+        dtype = s.u.dtype
+        b = params.bathymetry
+        rho0 = params.rho0
+        rho0_ref = rho0 * lattice_ratio
+        fluid = s.kind == st.FLUID
+        n = s.xi.shape[0]
+        vol = jnp.full(n, vol0, dtype)
+        pr = op.pairs(s.xi, s.zeta, vol, nbrs.idx, jnp.asarray(h, dtype))
+        corr = op.corrected_kernel_gradient(pr, **guard)
+        grad1 = op.first_order_gradient_stencil(pr, corr)
+        if config.scheme == "2nd-1st":
+            second = op.sph2(pr, corr, **guard).second
+        else:
+            second = op.espanol_revenga_stencil(pr)
+        if config.transform:
+            hp, hpp = b.dh(s.xi), b.d2h(s.xi)
+            lap = co.laplacian_stencil(second, grad1, hp, hpp)
+            y_phys = co.to_physical(s.xi, s.zeta, b)[1]
+        else:
+            hp = jnp.zeros_like(s.xi)
+            lap = op.Stencil(pr.idx, second.coef[..., :1] + second.coef[..., 1:2])
+            y_phys = s.zeta
+
+        # time step: fixed, or adaptive from Courant, viscous and force limits (METHOD.md §9)
+        speed = jnp.sqrt(jnp.max(jnp.where(fluid, s.u**2 + s.v**2, 0.0)))
+        if config.adaptive_dt:
+            dt = jnp.minimum(params.dt, config.courant * d0 / jnp.maximum(speed, 1e-30))
+            dt = jnp.minimum(dt, 0.125 * d0 * d0 / jnp.maximum(params.nu, 1e-30))
+            dt = jnp.minimum(dt, 0.25 * jnp.sqrt(h / jnp.maximum(params.gravity, 1e-30)))
+        else:
+            dt = jnp.asarray(params.dt, dtype)
+
+        rho = rho0 * op.density(pr, vol, h)
+        free = fluid & (rho < config.free_surface_beta * rho0_ref)
+
+        # predictor (eq. 8 transformed, eq. 19); walls are no-slip, v = 0
+        us = s.u + dt * params.nu * lap(s.u)[:, 0]
+        vs = s.v + dt * (params.nu * lap(s.v)[:, 0] - params.gravity)
+        us, vs = jnp.where(fluid, us, 0.0), jnp.where(fluid, vs, 0.0)
+        gu, gv = grad1(us), grad1(vs)
+        div = co.physical_divergence(gu, gv, hp) if config.transform else gu[:, 0] + gv[:, 1]
+
+        ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=rho0_ref,
+                                alpha=params.alpha, dt=dt, gravity=params.gravity)
+        sol = pressure.solve(ppe, s.p, method=config.ppe_solver, tol=config.ppe_tol,
+                             maxiter=config.ppe_maxiter)
+        p_new = sol.x.astype(dtype)
+
+        # corrector (eq. 10 with J, METHOD.md §4.3)
+        if config.scheme == "2nd-1st":
+            gp = grad1(p_new)
+        else:
+            gp = op.monaghan_pressure_gradient(pr, p_new, jnp.full(n, rho0, dtype), rho0 * vol)
+        gp = co.physical_gradient(gp, hp) if config.transform else gp
+        u1 = jnp.where(fluid, us - dt / rho0 * gp[:, 0], 0.0)
+        v1 = jnp.where(fluid, vs - dt / rho0 * gp[:, 1], 0.0)
+
+        if config.xsph:
+            du, dv = stabilization.xsph(pr, u1, v1, fluid, config.xsph_eps)
+            u1, v1 = jnp.where(free, u1 + du, u1), jnp.where(free, v1 + dv, v1)
+        if config.dynamic_stabilizer:
+            dxi, dzeta = stabilization.dynamic_stabilizer(pr, fluid, config.ds_distance * d0,
+                                                          config.ds_kappa, dt)
+            u1 = u1 + dxi
+            v1 = v1 + dzeta + hp * dxi  # J^-T: back to physical components
+
+        # advection in the computational frame
+        rate_xi, rate_zeta = co.computational_velocity(u1, v1, hp)
+        xi1 = jnp.where(fluid, s.xi + dt * rate_xi, s.xi)
+        zeta1 = jnp.where(fluid, s.zeta + dt * rate_zeta, s.zeta)
+
+        if config.shifting:
+            sx, sz = stabilization.shifting(pr, fluid, free, d0=d0, h=h, coeff=config.shifting_coeff,
+                                            cap=config.shifting_cap, min_neighbors=config.min_neighbors)
+            gu1, gv1 = grad1(u1), grad1(v1)  # Taylor correction of the velocity
+            u1 = jnp.where(fluid, u1 + sx * gu1[:, 0] + sz * gu1[:, 1], 0.0)
+            v1 = jnp.where(fluid, v1 + sx * gv1[:, 0] + sz * gv1[:, 1], 0.0)
+            xi1, zeta1 = xi1 + sx, zeta1 + sz
+
+        status = s.status
+        finite = jnp.all(jnp.isfinite(xi1) & jnp.isfinite(zeta1) & jnp.isfinite(u1)
+                         & jnp.isfinite(v1) & jnp.isfinite(p_new))
+        status |= jnp.where(finite, 0, st.NAN)
+        status |= jnp.where(sol.residual <= config.ppe_accept, 0, st.PPE_NOT_CONVERGED)
+        pen = fluid & ((xi1 < xi_min) | (xi1 > xi_max) | (zeta1 < zeta_min))
+        status |= jnp.where(jnp.any(pen), st.WALL_PENETRATION, 0)
+        status |= jnp.where(jnp.any(search.outside(xi1, zeta1)), st.OUTSIDE_BOX, 0)
+        status |= jnp.where(overflowed(nbrs), st.NEIGHBOR_OVERFLOW, 0)
+        status = status.astype(jnp.int32)
+
+        new = st.State(xi1, zeta1, u1, v1, p_new, rho, free, s.kind, s.t + dt, s.step + 1, status)
+        bulk = fluid & ~free
+        info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, ppe_residual=sol.residual,
+                    max_speed=jnp.sqrt(jnp.max(jnp.where(fluid, u1**2 + v1**2, 0.0))),
+                    fluid_volume=jnp.sum(jnp.where(bulk, rho0 * vol / rho, jnp.where(fluid, vol, 0.0))),
+                    status=status)
+        return (new, nbrs), info
+
+    return step
+
+
+def simulate(config: Config, params: Params, state: st.State, nbrs, n_steps: int, t_end=None):
+    """Runs n_steps steps with lax.scan: the pure function gradients go through.
+
+    Steps after ``t_end`` (or after an error bit is set) leave the state unchanged, so a chunk of
+    fixed length can end a run exactly. Returns ((state, nbrs), info) with info arrays (n_steps,).
+    """
+    step = make_step(config)
+    t_end = jnp.inf if t_end is None else t_end
+
+    def body(carry, _):
+        new, info = step(carry, params)
+        s = carry[0]
+        go = (s.t < t_end - 1e-12) & (s.status == 0)
+        out = jax.tree.map(lambda a, b: jnp.where(go, a, b), new, carry)
+        return out, dict(info, active=go)
+
+    return lax.scan(body, (state, nbrs), None, length=n_steps)
+
+
+simulate_jit = jax.jit(simulate, static_argnums=(0, 4))

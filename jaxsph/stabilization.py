@@ -1,0 +1,60 @@
+"""Particle regularisation, all in the (xi, zeta) frame (METHOD.md §6).
+
+Each returns a correction; the step decides where it applies. Distances, kernels and unit
+vectors are computational quantities.
+"""
+from __future__ import annotations
+
+import jax.numpy as jnp
+
+from . import kernels
+from .operators import Pairs
+
+
+def xsph(pr: Pairs, u, v, fluid, eps):
+    """XSPH (Monaghan 1994; METHOD.md §6.3): eps sum_j (m_j/rho_ij)(v_j - v_i) W_ij.
+
+    With constant density m_j / rho_ij = V_j; only fluid neighbors contribute. -> (du, dv) (N,).
+    """
+    wv = jnp.where(pr.mask & fluid[pr.idx], pr.vol * pr.w, 0.0)
+    return (eps * jnp.sum(wv * (u[pr.idx] - u[:, None]), 1),
+            eps * jnp.sum(wv * (v[pr.idx] - v[:, None]), 1))
+
+
+def dynamic_stabilizer(pr: Pairs, fluid, d_ds, kappa, dt):
+    """Dynamic stabilizer (Tsuruta, Khayyer, Gotoh 2013; METHOD.md §6.2, reading (a)).
+
+    Pairs closer than d_ds [length] get the relative normal velocity kappa (d_ds - r)/dt that
+    restores d_ds over ~1/kappa steps, split by mass (equal masses: half each; a fixed wall
+    takes none). Returns the (xi, zeta) rate corrections (N,), momentum-conserving for fluid
+    pairs.
+    """
+    close = pr.mask & (pr.r < d_ds) & fluid[:, None]
+    du = jnp.where(close, kappa * (d_ds - pr.r) / dt, 0.0)
+    share = jnp.where(fluid[pr.idx], 0.5, 1.0)
+    return (-jnp.sum(share * du * pr.dx / pr.r, 1), -jnp.sum(share * du * pr.dy / pr.r, 1))
+
+
+def shifting(pr: Pairs, fluid, free_surface, *, d0, h, coeff, cap, min_neighbors):
+    """Optimized particle shifting (Khayyer, Gotoh, Shimizu 2017; METHOD.md §6.1).
+
+    grad C_i = sum_j V_j [1 + 0.2 (W_ij / W(d0))^4] grad_w_ij;  delta r = -coeff h^2 grad C,
+    projected on the tangent (I - n n) at free-surface particles and their neighbors, with
+    n = -sum V grad_w / |.|; zero for splashed particles (fewer than min_neighbors); capped at
+    cap * d0. Returns (dxi, dzeta) (N,) [length], zero on walls.
+    """
+    w0 = kernels.w(d0, h)
+    f = pr.vol * (1.0 + 0.2 * (pr.w / w0) ** 4)
+    gcx, gcy = jnp.sum(f * pr.gx, 1), jnp.sum(f * pr.gy, 1)
+    dx, dy = -coeff * h * h * gcx, -coeff * h * h * gcy
+    nx, ny = -jnp.sum(pr.vol * pr.gx, 1), -jnp.sum(pr.vol * pr.gy, 1)
+    nn = jnp.sqrt(nx * nx + ny * ny)
+    nn_safe = jnp.where(nn > 0, nn, 1.0)
+    nx, ny = jnp.where(nn > 0, nx / nn_safe, 0.0), jnp.where(nn > 0, ny / nn_safe, 0.0)
+    near = free_surface | jnp.any(pr.mask & free_surface[pr.idx], 1)
+    dot = dx * nx + dy * ny
+    dx, dy = jnp.where(near, dx - dot * nx, dx), jnp.where(near, dy - dot * ny, dy)
+    mag = jnp.sqrt(dx * dx + dy * dy)
+    scale = jnp.where(mag > cap * d0, cap * d0 / jnp.where(mag > 0, mag, 1.0), 1.0)
+    keep = fluid & (pr.count >= min_neighbors)
+    return jnp.where(keep, dx * scale, 0.0), jnp.where(keep, dy * scale, 0.0)
