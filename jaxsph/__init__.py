@@ -1,11 +1,26 @@
 """jaxsph: differentiable incompressible SPH with SPH(2) over curved bottoms, in JAX.
 
-Modules (one concept each): kernels, neighbors, operators, bathymetry, coordinates, accuracy.
+Modules, one concept each: kernels, neighbors, operators (Table 1 + SPH(2)), bathymetry,
+coordinates (the bottom-fitted transformation), krylov, pressure (the PPE), stabilization,
+solver (the step and the pure time loop), driver (chunks, output, resume), io (HDF5), scenes.
+
+Importing jaxsph enables float64 in JAX (``jax_enable_x64``): accuracy runs and the PPE need it;
+float32 runs ask for it per scene (``dtype="float32"``).
 """
-from . import accuracy, bathymetry, coordinates, kernels, neighbors, operators
-from .operators import second_derivatives
+import jax
+
+jax.config.update("jax_enable_x64", True)
+
+from . import accuracy, bathymetry, coordinates, kernels, krylov, neighbors, operators  # noqa: E402
+from . import pressure, scenes, solver, stabilization, state  # noqa: E402
+from .config import Config, Params  # noqa: E402
+from .driver import SimulationError, run  # noqa: E402
+from .operators import second_derivatives  # noqa: E402
+from .solver import simulate  # noqa: E402
+from .state import State  # noqa: E402
 
 __version__ = "0.1.0"
 
-__all__ = ["accuracy", "bathymetry", "coordinates", "kernels", "neighbors", "operators",
-           "second_derivatives", "__version__"]
+__all__ = ["accuracy", "bathymetry", "coordinates", "kernels", "krylov", "neighbors", "operators",
+           "pressure", "scenes", "solver", "stabilization", "state", "Config", "Params", "State",
+           "SimulationError", "run", "simulate", "second_derivatives", "__version__"]

@@ -1,4 +1,9 @@
-"""Command line: ``jaxsph demo`` prints the operator accuracy table on jittered lattices."""
+"""Command line.
+
+  jaxsph run SCENE --out FILE.h5 [--t-end T] [--resume] [KEY=VALUE ...]
+  jaxsph scenes                  list scenes and their parameters (defaults, units)
+  jaxsph demo                    print the operator accuracy table on jittered lattices
+"""
 from __future__ import annotations
 
 import argparse
@@ -34,14 +39,87 @@ def demo(args) -> int:
     return 0
 
 
+def _value(text):
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    if low in ("none", "null"):
+        return None
+    for cast in (int, float):
+        try:
+            return cast(text)
+        except ValueError:
+            pass
+    return text
+
+
+def parse_assignments(items) -> dict:
+    out = {}
+    for item in items:
+        key, sep, val = item.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"jaxsph run: expected KEY=VALUE, got {item!r}")
+        out[key.replace("-", "_")] = _value(val)
+    return out
+
+
+def run_scene(args) -> int:
+    from . import driver, scenes
+
+    if args.scene not in scenes.SCENES:
+        print(f"unknown scene {args.scene!r}; scenes: {', '.join(scenes.SCENES)}", file=sys.stderr)
+        return 2
+    builder = scenes.SCENES[args.scene]
+    kw = parse_assignments(args.assignments)
+    known = {name for name, _, _ in builder.PARAMETERS}
+    unknown = sorted(set(kw) - known)
+    if unknown:
+        print(f"unknown parameter(s) {unknown} for scene {args.scene!r}; see `jaxsph scenes`", file=sys.stderr)
+        return 2
+    try:
+        scene = builder(**kw)
+    except ValueError as e:
+        print(f"jaxsph run: {e}", file=sys.stderr)
+        return 2
+    try:
+        driver.run(scene, args.t_end, args.out, resume=args.resume, chunk=args.chunk)
+    except driver.SimulationError as e:
+        print(f"jaxsph run: {e}", file=sys.stderr)
+        return 1
+    print(f"wrote {args.out}")
+    return 0
+
+
+def list_scenes(args) -> int:
+    from . import scenes
+
+    for name, builder in scenes.SCENES.items():
+        print(f"{name}: {(builder.__doc__ or '').strip().splitlines()[0]}")
+        for key, default, text in builder.PARAMETERS:
+            print(f"    {key:<20} default {default!r:<12} {text}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="jaxsph", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     d = sub.add_parser("demo", help="print the operator accuracy table")
     d.add_argument("--resolutions", type=int, nargs="+", default=[10, 20, 40, 80],
                    help="particles per unit length for the convergence table")
-    args = parser.parse_args(argv)
-    return {"demo": demo}[args.command](args)
+    r = sub.add_parser("run", help="run a scene with the driver, writing HDF5")
+    r.add_argument("scene")
+    r.add_argument("--out", required=True, help="output file (.h5)")
+    r.add_argument("--t-end", type=float, default=None, help="end time [s] (default: the scene's)")
+    r.add_argument("--resume", action="store_true", help="continue from the last snapshot in --out")
+    r.add_argument("--chunk", type=int, default=100, help="steps per compiled chunk")
+    r.add_argument("assignments", nargs="*", metavar="KEY=VALUE", help="scene parameters")
+    sub.add_parser("scenes", help="list scenes and their parameters")
+    args, rest = parser.parse_known_args(argv)
+    if rest:  # KEY=VALUE items placed after options (argparse leaves them over)
+        if args.command != "run" or any(r.startswith("-") for r in rest):
+            parser.error(f"unrecognized arguments: {' '.join(rest)}")
+        args.assignments = list(args.assignments) + rest
+    return {"demo": demo, "run": run_scene, "scenes": list_scenes}[args.command](args)
 
 
 if __name__ == "__main__":

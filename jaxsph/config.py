@@ -52,7 +52,8 @@ class Config:
     particle beyond them has penetrated a wall.
     Operators: scheme "2nd-1st" or "0th-0th" (Table 1); transform False compiles the coordinate
     transformation out (flat bed); min_neighbors / max_cond the correction-matrix guard.
-    Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle.
+    Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
+    surface_offset: Dirichlet value rho0 g max(n_y, 0) d0/2 instead of 0 (jaxsph.pressure).
     PPE: ppe_solver (krylov.METHODS), ppe_tol (relative residual target), ppe_accept (a larger
     true residual stops the run), ppe_maxiter.
     Stabilizers (METHOD.md §6), each switchable: xsph / xsph_eps (free-surface particles only);
@@ -74,6 +75,7 @@ class Config:
     min_neighbors: int = 6
     max_cond: float = 1e6
     free_surface_beta: float = 0.97
+    surface_offset: bool = True
     ppe_solver: str = "bicgstab"
     ppe_tol: float = 1e-9
     ppe_accept: float = 1e-6

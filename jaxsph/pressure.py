@@ -7,8 +7,13 @@ Rows:
       p_w sum_f W_wf - sum_f W_wf p_f = rho0 g . sum_f (r_w - r_f)_phys W_wf
   with physical offsets, so p_w = rho0 g (H - y_w) holds exactly for a hydrostatic field on any
   bed shape;
-* free-surface fluid particles and wall particles without fluid neighbors: p = 0, eliminated
-  (their entries are removed from the unknowns, not kept as identity rows).
+* free-surface fluid particles: a Dirichlet value, eliminated (known values move to the right-hand
+  side; no identity rows). Either p = 0 at the particle (the paper's choice), or, with
+  ``surface_offset``, the hydrostatic pressure half a spacing below the surface,
+  p_s = rho0 g max(n_y, 0) d0 / 2 with n the physical outward normal: free-surface particles
+  sit at the centre of their d0 x d0 cell, half a spacing below the water line, and p = 0 there
+  shifts the whole pressure field by rho0 g d0 / 2 (0.9 % L2 in the paper's tank at d0 = 0.5 cm);
+* wall particles without fluid neighbors: p = 0, eliminated.
 
 The operator is not symmetric (SPH(2), c_trans, extrapolation rows), so the default solver is
 BiCGSTAB with Jacobi preconditioning and a warm start from the previous pressure.
@@ -25,11 +30,13 @@ from .operators import Pairs, Stencil
 
 
 class PPE(NamedTuple):
-    """The assembled system: matrix stencil (N, K, 1), rhs (N,), unknown mask (N,)."""
+    """The assembled system: matrix stencil (N, K, 1), rhs (N,) (Dirichlet values already moved
+    to it), unknown mask (N,), Dirichlet values (N,) (zero on unknowns)."""
 
     matrix: Stencil
     rhs: jax.Array
     unknown: jax.Array
+    known: jax.Array
 
 
 def rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt):
@@ -37,9 +44,22 @@ def rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt):
     return rho0 / dt * div_vstar + alpha * (rho0_ref - rho) / dt**2
 
 
+def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0):
+    """p_s = rho0 g max(n_y, 0) d0 / 2 on free-surface particles (0 elsewhere).
+
+    n: physical outward normal, J applied to -sum_j V_j grad_w_ij (computational), normalised.
+    """
+    nx, nz = -jnp.sum(pr.vol * pr.gx, 1), -jnp.sum(pr.vol * pr.gy, 1)
+    nx_phys, ny_phys = nx - hp * nz, nz
+    norm = jnp.sqrt(nx_phys**2 + ny_phys**2)
+    ny = jnp.where(norm > 0, ny_phys / jnp.where(norm > 0, norm, 1.0), 0.0)
+    return jnp.where(free_surface, rho0 * gravity * jnp.maximum(ny, 0.0) * 0.5 * d0, 0.0)
+
+
 def assemble(pr: Pairs, laplacian: Stencil, fluid, free_surface, y_phys, div_vstar, rho,
-             *, rho0, rho0_ref, alpha, dt, gravity) -> PPE:
-    """Builds the PPE on all particles (fluid rows, wall extrapolation rows, Dirichlet p = 0)."""
+             *, rho0, rho0_ref, alpha, dt, gravity, p_surface=None) -> PPE:
+    """Builds the PPE on all particles: fluid rows, wall extrapolation rows, Dirichlet values
+    ``p_surface`` (N,) on free-surface particles (None: p = 0)."""
     fluid_j = pr.mask & fluid[pr.idx]
     w_f = jnp.where(fluid_j, pr.w, 0.0)
     wall = ~fluid
@@ -49,7 +69,11 @@ def assemble(pr: Pairs, laplacian: Stencil, fluid, free_surface, y_phys, div_vst
     dy = jnp.where(pr.mask, y_phys[pr.idx] - y_phys[:, None], 0.0)  # y_f - y_w for wall rows
     rhs_w = rho0 * gravity * jnp.sum(w_f * dy, 1)
     rhs = jnp.where(fluid, rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt), rhs_w)
-    return PPE(Stencil(pr.idx, coef[..., None]), jnp.where(unknown, rhs, 0.0), unknown)
+    matrix = Stencil(pr.idx, coef[..., None])
+    known = jnp.zeros_like(rhs) if p_surface is None else jnp.where(unknown, 0.0, p_surface)
+    if p_surface is not None:  # move the known values to the right-hand side
+        rhs = rhs - matrix(known)[:, 0]
+    return PPE(matrix, jnp.where(unknown, rhs, 0.0), unknown, known)
 
 
 def solve(ppe: PPE, p_guess, *, method, tol, maxiter) -> krylov.SolveResult:
@@ -65,4 +89,4 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter) -> krylov.SolveResult:
 
     res = krylov.solve(matvec, ppe.rhs.astype(f64), jnp.where(unknown, p_guess, 0.0).astype(f64),
                        method=method, precond=lambda r: r / diag, tol=tol, maxiter=maxiter)
-    return res._replace(x=jnp.where(unknown, res.x, 0.0))
+    return res._replace(x=jnp.where(unknown, res.x, ppe.known.astype(res.x.dtype)))

@@ -102,8 +102,11 @@ def make_step(config: Config):
         gu, gv = grad1(us), grad1(vs)
         div = co.physical_divergence(gu, gv, hp) if config.transform else gu[:, 0] + gv[:, 1]
 
+        p_surf = None
+        if config.surface_offset:
+            p_surf = pressure.surface_pressure(pr, hp, free, rho0=rho0, gravity=params.gravity, d0=d0)
         ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=rho0_ref,
-                                alpha=params.alpha, dt=dt, gravity=params.gravity)
+                                alpha=params.alpha, dt=dt, gravity=params.gravity, p_surface=p_surf)
         sol = pressure.solve(ppe, s.p, method=config.ppe_solver, tol=config.ppe_tol,
                              maxiter=config.ppe_maxiter)
         p_new = sol.x.astype(dtype)

@@ -1,0 +1,159 @@
+"""The host driver: chunks of lax.scan steps, neighbor reallocation, output, diagnosis, resume.
+
+``run(scene, t_end, out)`` advances the scene in chunks of ``chunk`` steps with
+``solver.simulate``. Between chunks it checks the status bits: a neighbor overflow re-allocates
+the list with more capacity and redoes the chunk; any other error writes the last good state and
+raises ``SimulationError`` with the diagnosis. Each chunk starts from a freshly rebuilt neighbor
+list of the same capacity, so a resumed run repeats an uninterrupted one exactly.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import io
+from . import state as st
+from .solver import search_for, simulate_jit
+
+
+class SimulationError(RuntimeError):
+    """A run stopped with a diagnosis; ``status`` holds the error bits, ``state`` the last good
+    state, ``path`` the output file (which holds it as its last snapshot)."""
+
+    def __init__(self, message, status, state, path):
+        super().__init__(message)
+        self.status, self.state, self.path = status, state, path
+
+
+def _allocate(search, s, capacity=None, multiplier=1.0):
+    nbrs = search.allocate(s.xi, s.zeta)
+    if capacity is not None and nbrs.max_occupancy != capacity:
+        nbrs = search.allocate(s.xi, s.zeta, extra_capacity=capacity - nbrs.max_occupancy)
+    if multiplier > 1.0:
+        k = int(math.ceil(nbrs.max_occupancy * multiplier))
+        nbrs = search.allocate(s.xi, s.zeta, extra_capacity=k - nbrs.max_occupancy)
+    return nbrs
+
+
+def _rebuilt(search, s, nbrs):
+    """The list rebuilt from scratch at the current positions, capacity unchanged."""
+    far = dataclasses.replace(nbrs, reference_position=jnp.full_like(nbrs.reference_position, jnp.inf))
+    return search.update(s.xi, s.zeta, far)
+
+
+_rebuild_jit = jax.jit(_rebuilt, static_argnums=0)
+
+
+def _state_from_snapshot(snap, like: st.State) -> st.State:
+    d = like.u.dtype
+    return st.State(jnp.asarray(snap["xi"], d), jnp.asarray(snap["zeta"], d), jnp.asarray(snap["u"], d),
+                    jnp.asarray(snap["v"], d), jnp.asarray(snap["p"], d), jnp.asarray(snap["rho"], d),
+                    jnp.asarray(snap["free_surface"], bool), jnp.asarray(snap["kind"], jnp.int32),
+                    jnp.asarray(snap["t"], d), jnp.asarray(snap["step"], jnp.int32),
+                    jnp.asarray(0, jnp.int32))
+
+
+def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=False, progress=True,
+        max_reallocations=4):
+    """Runs a scene to ``t_end`` [s], writing HDF5 snapshots to ``out``; returns the final State.
+
+    Args:
+      scene: a ``jaxsph.scenes.Scene``.
+      t_end: end time [s] (default: the scene's).
+      out: output path (.h5); None runs without output.
+      chunk: steps per compiled lax.scan chunk (snapshots fall on chunk boundaries).
+      output_interval: snapshot interval [s] (default: the scene's).
+      resume: continue from the last snapshot in ``out``.
+      progress: print one line per snapshot to stderr.
+    Raises:
+      SimulationError on NaN, PPE non-convergence, wall penetration, a particle leaving the box or
+      an overflow that re-allocation cannot fix; the last good state is then the file's last
+      snapshot.
+    """
+    from . import __version__
+
+    config, params, s = scene.config, scene.params, scene.state
+    t_end = scene.t_end if t_end is None else float(t_end)
+    every = scene.output_interval if output_interval is None else float(output_interval)
+    if not t_end > 0:
+        raise ValueError(f"t_end must be > 0, got {t_end!r}")
+    if chunk < 1:
+        raise ValueError(f"chunk must be >= 1, got {chunk!r}")
+    search = search_for(config)
+    path = Path(out) if out is not None else None
+    capacity = None
+    if resume:
+        if path is None or not path.exists():
+            raise ValueError(f"resume needs an existing output file, got {out!r}")
+        snap = io.read_snapshot(path)
+        s = _state_from_snapshot(snap, s)
+        capacity = int(snap.get("neighbor_capacity", 0)) or None
+        io.truncate_diagnostics(path, int(snap["step"]))
+    nbrs = _allocate(search, s, capacity)
+    if path is not None and not resume:
+        io.create(path, scene.name, {"parameters": scene.parameters, "config": dataclasses.asdict(config)},
+                  scene.units, __version__)
+        io.append(path, s, params.bathymetry, {}, nbrs.max_occupancy)
+    next_out = (math.floor(float(s.t) / every + 1e-9) + 1) * every
+    pending = {k: [] for k in io.DIAGNOSTICS}
+    wall0 = time.perf_counter()
+    reallocations = 0
+    while float(s.t) < t_end - 1e-12:
+        nbrs = _rebuild_jit(search, s, nbrs)
+        (s1, nb1), info = simulate_jit(config, params, s, nbrs, chunk, jnp.asarray(t_end, s.t.dtype))
+        status = int(s1.status)
+        if status & st.NEIGHBOR_OVERFLOW and not status & ~st.NEIGHBOR_OVERFLOW:
+            reallocations += 1
+            if reallocations > max_reallocations:
+                _fail(path, s, params, pending, nbrs, status)
+            nbrs = _allocate(search, s, multiplier=1.5)
+            continue
+        info = jax.tree.map(np.asarray, info)
+        act = info["active"] & (info["status"] == 0)
+        for k in io.DIAGNOSTICS:
+            pending[k].append(np.arange(int(s.step) + 1, int(s.step) + chunk + 1)[act] if k == "step"
+                              else info[k][act])
+        if status:
+            _fail(path, s, params, pending, nbrs, status, failed=s1)
+        s, nbrs = s1, nb1
+        done = float(s.t) >= t_end - 1e-12
+        if float(s.t) >= next_out - 1e-9 or done:
+            if path is not None:
+                io.append(path, s, params.bathymetry, {k: np.concatenate(v) for k, v in pending.items()},
+                          nbrs.max_occupancy)
+            pending = {k: [] for k in io.DIAGNOSTICS}
+            while next_out <= float(s.t) + 1e-9:
+                next_out += every
+            if progress:
+                print(f"t = {float(s.t):.4f} s  step {int(s.step)}  "
+                      f"PPE {int(info['ppe_iterations'][act][-1]) if act.any() else 0} it  "
+                      f"max |v| {float(info['max_speed'][act].max()) if act.any() else 0:.3g}  "
+                      f"wall {time.perf_counter() - wall0:.1f} s", file=sys.stderr, flush=True)
+    return s
+
+
+def _fail(path, s, params, pending, nbrs, status, failed=None):
+    """Writes the last good state and the diagnostics up to it, then raises SimulationError."""
+    good = int(s.step)
+    diag = {k: np.concatenate(v) if v else np.zeros(0) for k, v in pending.items()}
+    if diag["step"].size:
+        keep = diag["step"] <= good
+        diag = {k: v[keep] for k, v in diag.items()}
+    if path is not None:
+        names = io.snapshot_names(path)
+        last = io.read_snapshot(path, names[-1]) if names else None
+        io.append(path, s if last is None or int(last["step"]) != good else None, params.bathymetry,
+                  diag, nbrs.max_occupancy)
+    where = ""
+    if failed is not None:
+        where = f" between t = {float(s.t):.6g} s (step {good}, last good state) and t = {float(failed.t):.6g} s"
+    raise SimulationError(f"simulation stopped{where}: {st.describe(status)}"
+                          + (f"; the last good state is the last snapshot in {path}" if path else ""),
+                          status, s, path)

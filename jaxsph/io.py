@@ -1,0 +1,125 @@
+"""HDF5 output (h5py) that a crash or a kill cannot corrupt.
+
+Layout: root attributes ``scene``, ``config`` (JSON of every parameter), ``jaxsph_version``,
+``units``; ``/snapshots/<step as 8 digits>`` with attributes ``t``, ``step``, ``status``,
+``neighbor_capacity`` and datasets ``x``, ``y`` (physical), ``u``, ``v``, ``p``, ``rho``, ``kind``
+(0 = fluid), ``free_surface``, plus ``xi``, ``zeta`` (computational, for exact resume);
+``/diagnostics`` with per-step ``t``, ``dt``, ``ppe_iterations``, ``ppe_residual``,
+``max_speed``, ``fluid_volume``, ``step``.
+
+Every write goes to a copy of the file that then atomically replaces it (os.replace), so the
+file on disk is always the last complete write.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from . import coordinates as co
+from .state import State
+
+DIAGNOSTICS = ("step", "t", "dt", "ppe_iterations", "ppe_residual", "max_speed", "fluid_volume")
+
+
+def _atomic(path: Path, fn, create=False):
+    tmp = path.with_name(path.name + ".tmp")
+    if not create:
+        shutil.copyfile(path, tmp)
+    with h5py.File(tmp, "w" if create else "a") as f:
+        fn(f)
+    with open(tmp, "rb") as fh:
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def create(path, scene_name: str, config: dict, units: str, version: str):
+    """Creates (or truncates) an output file with its root attributes."""
+    path = Path(path)
+
+    def init(f):
+        f.attrs["scene"] = scene_name
+        f.attrs["config"] = json.dumps(config, default=str)
+        f.attrs["jaxsph_version"] = version
+        f.attrs["units"] = units
+        f.create_group("snapshots")
+        g = f.create_group("diagnostics")
+        for k in DIAGNOSTICS:
+            g.create_dataset(k, data=np.zeros(0), maxshape=(None,))
+
+    _atomic(path, init, create=True)
+
+
+def append(path, state: State | None, bathymetry, diagnostics: dict[str, np.ndarray],
+           neighbor_capacity: int | None = None):
+    """Appends diagnostics rows and (optionally) one snapshot, atomically."""
+    path = Path(path)
+
+    def write(f):
+        g = f["diagnostics"]
+        for k in DIAGNOSTICS:
+            new = np.asarray(diagnostics.get(k, np.zeros(0)), float)
+            ds = g[k]
+            n = ds.shape[0]
+            ds.resize((n + new.size,))
+            ds[n:] = new
+        if state is not None:
+            s = {k: np.asarray(v) for k, v in state._asdict().items()}
+            x, y = (np.asarray(a) for a in co.to_physical(state.xi, state.zeta, bathymetry))
+            grp = f["snapshots"].create_group(f"{int(s['step']):08d}")
+            grp.attrs["t"] = float(s["t"])
+            grp.attrs["step"] = int(s["step"])
+            grp.attrs["status"] = int(s["status"])
+            if neighbor_capacity is not None:
+                grp.attrs["neighbor_capacity"] = int(neighbor_capacity)
+            for k, v in dict(x=x, y=y, u=s["u"], v=s["v"], p=s["p"], rho=s["rho"], kind=s["kind"],
+                             free_surface=s["free_surface"], xi=s["xi"], zeta=s["zeta"]).items():
+                grp.create_dataset(k, data=v)
+
+    _atomic(path, write)
+
+
+def snapshot_names(path) -> list[str]:
+    with h5py.File(path, "r") as f:
+        return sorted(f["snapshots"].keys())
+
+
+def read_snapshot(path, name: str | None = None) -> dict:
+    """A snapshot as a dict of arrays plus ``t``, ``step``, ``status``, ``neighbor_capacity``
+    (the last one when name is None)."""
+    with h5py.File(path, "r") as f:
+        snaps = f["snapshots"]
+        if not len(snaps):
+            raise ValueError(f"{path} holds no snapshot")
+        g = snaps[name or sorted(snaps.keys())[-1]]
+        out = {k: g[k][()] for k in g}
+        out.update({k: g.attrs[k] for k in g.attrs})
+    return out
+
+
+def read_diagnostics(path) -> dict[str, np.ndarray]:
+    with h5py.File(path, "r") as f:
+        return {k: f["diagnostics"][k][()] for k in f["diagnostics"]}
+
+
+def truncate_diagnostics(path, last_step: int):
+    """Drops diagnostics rows after ``last_step`` (used on resume)."""
+
+    def cut(f):
+        g = f["diagnostics"]
+        keep = g["step"][()] <= last_step
+        for k in DIAGNOSTICS:
+            data = g[k][()][keep]
+            g[k].resize((data.size,))
+            g[k][:] = data
+
+    _atomic(Path(path), cut)
+
+
+def read_attrs(path) -> dict:
+    with h5py.File(path, "r") as f:
+        return dict(f.attrs)
