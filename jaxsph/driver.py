@@ -33,13 +33,19 @@ class SimulationError(RuntimeError):
 
 
 def _allocate(search, s, capacity=None, multiplier=1.0):
+    """A new list for state s with ``capacity`` neighbors per particle (default: jax-md's
+    estimate times ``multiplier``)."""
     nbrs = search.allocate(s.xi, s.zeta)
-    if capacity is not None and nbrs.max_occupancy != capacity:
-        nbrs = search.allocate(s.xi, s.zeta, extra_capacity=capacity - nbrs.max_occupancy)
-    if multiplier > 1.0:
-        k = int(math.ceil(nbrs.max_occupancy * multiplier))
-        nbrs = search.allocate(s.xi, s.zeta, extra_capacity=k - nbrs.max_occupancy)
-    return nbrs
+    k = capacity if capacity is not None else int(math.ceil(nbrs.max_occupancy * multiplier))
+    return with_capacity(search, s, nbrs, k) if k != nbrs.max_occupancy else nbrs
+
+
+def with_capacity(search, s, nbrs, k: int):
+    """The list rebuilt at s with exactly k slots per particle (overflow flagged if too few)."""
+    n = nbrs.idx.shape[0]
+    idx = nbrs.idx[:, :k] if k <= nbrs.idx.shape[1] else jnp.pad(
+        nbrs.idx, ((0, 0), (0, k - nbrs.idx.shape[1])), constant_values=n)
+    return _rebuilt(search, s, dataclasses.replace(nbrs, idx=idx, max_occupancy=k))
 
 
 def _rebuilt(search, s, nbrs):

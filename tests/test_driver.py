@@ -1,0 +1,119 @@
+"""The host driver: HDF5 layout, diagnosis of failures, overflow reallocation, kill -9 and resume."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxsph
+from jaxsph import driver, io, scenes
+from jaxsph import state as st
+
+ARGS = dict(d0=2.5, rsin=6.0, output_interval=0.02)
+T_END = 0.1
+CHUNK = 20
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    path = tmp_path_factory.mktemp("run") / "full.h5"
+    final = jaxsph.run(scenes.hydrostatic(**ARGS), T_END, path, chunk=CHUNK, progress=False)
+    return path, final
+
+
+def test_output_layout(uninterrupted):
+    path, final = uninterrupted
+    with h5py.File(path, "r") as f:
+        assert f.attrs["scene"] == "hydrostatic"
+        cfg = json.loads(f.attrs["config"])
+        assert cfg["parameters"]["d0"] == 2.5 and cfg["config"]["scheme"] == "2nd-1st"
+        assert f.attrs["jaxsph_version"] == jaxsph.__version__ and "cm" in f.attrs["units"]
+        names = sorted(f["snapshots"])
+        assert names == [f"{k:08d}" for k in range(0, 201, 40)]
+        g = f["snapshots"][names[-1]]
+        assert g.attrs["step"] == 200 and g.attrs["t"] == pytest.approx(T_END)
+        for k in ("x", "y", "u", "v", "p", "rho", "kind", "free_surface"):
+            assert g[k].shape == (final.xi.size,)
+        d = f["diagnostics"]
+        for k in ("t", "dt", "ppe_iterations", "ppe_residual", "max_speed", "fluid_volume"):
+            assert d[k].shape == (200,)
+        np.testing.assert_array_equal(d["step"][()], np.arange(1, 201))
+        vol = d["fluid_volume"][()]
+        assert np.all(np.abs(vol / vol[0] - 1) < 5e-3)
+
+
+def test_kill_and_resume_matches_uninterrupted(uninterrupted, tmp_path):
+    path, final = uninterrupted
+    out = tmp_path / "killed.h5"
+    cmd = [sys.executable, "-m", "jaxsph.cli", "run", "hydrostatic", "--out", str(out), "--t-end", str(T_END),
+           "--chunk", str(CHUNK)] + [f"{k}={v}" for k, v in ARGS.items()]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline:
+        time.sleep(0.2)
+        try:
+            if out.exists() and len(io.snapshot_names(out)) >= 3:
+                break
+        except OSError:
+            pass
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    names = io.snapshot_names(out)  # the file is readable after kill -9
+    assert 3 <= len(names) < 6, names
+    r = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    a, b = io.read_snapshot(out), io.read_snapshot(path)
+    assert a["step"] == b["step"] == 200
+    for k in ("xi", "zeta", "u", "v", "p"):
+        np.testing.assert_array_equal(a[k], b[k])
+    np.testing.assert_array_equal(io.read_diagnostics(out)["step"], np.arange(1, 201))
+
+
+def test_forced_nan_stops_with_diagnosis(tmp_path):
+    scene = scenes.hydrostatic(**ARGS)
+    fluid = np.nonzero(np.asarray(scene.state.kind) == 0)[0]
+    bad = scene.state._replace(u=scene.state.u.at[fluid[50]].set(jnp.nan))
+    out = tmp_path / "nan.h5"
+    with pytest.raises(driver.SimulationError, match="NaN") as err:
+        jaxsph.run(scene._replace(state=bad), T_END, out, chunk=CHUNK, progress=False)
+    assert err.value.status & st.NAN
+    snap = io.read_snapshot(out)  # the last good state is on disk and readable
+    assert snap["step"] == 0 and snap["x"].shape == (scene.state.xi.size,)
+
+
+def test_forced_overflow_reallocates_or_stops(tmp_path, monkeypatch):
+    scene = scenes.hydrostatic(**ARGS)
+    real = driver._allocate
+    calls = []
+
+    def tight(search, s, capacity=None, multiplier=1.0):
+        calls.append(multiplier)
+        nb = real(search, s, capacity, multiplier)
+        if len(calls) == 1:  # first list far too small: every chunk overflows until re-allocated
+            nb = driver.with_capacity(search, s, nb, nb.max_occupancy // 2)
+        return nb
+
+    monkeypatch.setattr(driver, "_allocate", tight)
+    final = jaxsph.run(scene, 0.02, tmp_path / "ok.h5", chunk=CHUNK, progress=False)
+    assert int(final.status) == 0 and len(calls) == 2 and calls[1] > 1
+    calls.clear()
+    with pytest.raises(driver.SimulationError, match="neighbor list overflowed"):
+        jaxsph.run(scene, 0.02, tmp_path / "fail.h5", chunk=CHUNK, progress=False, max_reallocations=0)
+    assert io.read_snapshot(tmp_path / "fail.h5")["step"] == 0
+
+
+def test_cli_scenes_and_bad_parameter(capsys):
+    from jaxsph import cli
+
+    assert cli.main(["scenes"]) == 0
+    out = capsys.readouterr().out
+    assert "hydrostatic" in out and "rsin" in out and "[cm]" in out
+    assert cli.main(["run", "hydrostatic", "--out", "/dev/null", "rsin=60"]) == 2
+    assert "rsin = 60" in capsys.readouterr().err
+    assert cli.main(["run", "hydrostatic", "--out", "/dev/null", "radius=3"]) == 2

@@ -1,0 +1,115 @@
+"""The ISPH solver on the hydrostatic tank (short, coarse runs), float64."""
+import jax
+import numpy as np
+import pytest
+
+import jaxsph
+from jaxsph import coordinates as co
+from jaxsph import operators as op
+from jaxsph import pressure, scenes, solver
+from jaxsph.scenes.hydrostatic import pressure_errors
+
+COARSE = dict(d0=2.5, rsin=6.0)
+STEPS = 120  # 0.06 s at dt = 5e-4 s
+
+
+def run_steps(scene, n=STEPS, chunk=40):
+    search = solver.search_for(scene.config)
+    nbrs = search.allocate(scene.state.xi, scene.state.zeta)
+    s = scene.state
+    for _ in range(n // chunk):
+        (s, nbrs), info = solver.simulate_jit(scene.config, scene.params, s, nbrs, chunk)
+    return s, jax.tree.map(np.asarray, info)
+
+
+def errors(scene, s):
+    f = np.asarray(s.kind) == 0
+    x, y = (np.asarray(a) for a in co.to_physical(s.xi, s.zeta, scene.params.bathymetry))
+    return pressure_errors(x[f], y[f], np.asarray(s.p)[f], bed=scene.params.bathymetry)
+
+
+@pytest.fixture(scope="module")
+def reference_run():
+    scene = scenes.hydrostatic(**COARSE)
+    s, info = run_steps(scene)
+    return scene, s, info
+
+
+def test_hydrostatic_balance_short_run(reference_run, report):
+    scene, s, info = reference_run
+    assert int(s.status) == 0
+    e = errors(scene, s)
+    # tolerance: the correct solver gives ~1.2 % here (surface sloshing of the d0-jagged initial
+    # surface); the seed's Jacobian sign gives ~27 % and the seed's PPE sign blows up
+    assert e["l2"] < 0.03, e
+    assert e["l2_bottom_third"] < 0.03, e
+    assert np.all(info["ppe_residual"] <= scene.config.ppe_accept)
+    assert np.all(info["ppe_iterations"] > 0)
+    report(f"hydrostatic d0=2.5 cm R=6 cm 2nd-1st after {STEPS} steps: {e}; PPE iterations "
+           f"{int(info['ppe_iterations'].min())}-{int(info['ppe_iterations'].max())}")
+
+
+def test_seed_jacobian_sign_fails_the_balance(monkeypatch):
+    """The tolerance above catches the paper's J = [[1, +h'], [0, 1]]."""
+    orig_g, orig_d, orig_l = co.physical_gradient, co.physical_divergence, co.laplacian_stencil
+    monkeypatch.setattr(co, "physical_gradient", lambda g, hp: orig_g(g, -hp))
+    monkeypatch.setattr(co, "physical_divergence", lambda gu, gv, hp: orig_d(gu, gv, -hp))
+    monkeypatch.setattr(co, "laplacian_stencil", lambda s, g, hp, hpp: orig_l(s, g, -hp, hpp))
+    jax.clear_caches()
+    try:
+        scene = scenes.hydrostatic(**COARSE)
+        s, _ = run_steps(scene)
+        assert errors(scene, s)["l2"] > 0.1
+    finally:
+        jax.clear_caches()
+
+
+def test_seed_ppe_sign_fails(monkeypatch):
+    orig = pressure.rhs_fluid
+    monkeypatch.setattr(pressure, "rhs_fluid", lambda div, *a: orig(-div, *a))
+    jax.clear_caches()
+    try:
+        scene = scenes.hydrostatic(**COARSE)
+        s, _ = run_steps(scene)
+        assert int(s.status) != 0 or errors(scene, s)["l2"] > 0.1
+    finally:
+        jax.clear_caches()
+
+
+def test_free_surface_detection_lattice_and_splash():
+    scene = scenes.hydrostatic(d0=2.5, rsin=0.0)
+    s, _ = run_steps(scene, n=1, chunk=1)
+    fluid = np.asarray(s.kind) == 0
+    free = np.asarray(s.free_surface)
+    zeta = np.asarray(scene.state.zeta)
+    top = fluid & (zeta > 50 - 2.5)
+    np.testing.assert_array_equal(free, top)  # exactly the top row, none beside the walls
+    # a splash: one particle far above the surface is flagged, its neighbors-free pressure is 0
+    st0 = scene.state
+    k = int(np.nonzero(top)[0][5])
+    splash = st0._replace(zeta=st0.zeta.at[k].set(60.0))
+    s2, _ = run_steps(scene._replace(state=splash), n=1, chunk=1)
+    assert bool(s2.free_surface[k]) and abs(float(s2.p[k])) < 1e-12
+    assert np.isfinite(np.asarray(s2.u)).all()
+
+
+def test_both_schemes_run(report):
+    for scheme in ("0th-0th",):
+        scene = scenes.hydrostatic(scheme=scheme, **COARSE)
+        s, info = run_steps(scene)
+        assert int(s.status) == 0
+        report(f"hydrostatic d0=2.5 cm R=6 cm {scheme} after {STEPS} steps: {errors(scene, s)}")
+
+
+@pytest.mark.parametrize("kw,match", [
+    (dict(d0=0.0), "d0 must be > 0"),
+    (dict(d0=-1.0), "d0 must be > 0"),
+    (dict(rsin=55.0), "rsin = 55.0 cm: the bottom would reach the free surface"),
+    (dict(scheme="4th-4th"), "scheme must be one of"),
+    (dict(nu=-1.0), "Params.nu must be >= 0"),
+    (dict(d0=0.3), "width = 50.0 must be a multiple of d0"),
+    (dict(ppe_solver="lu"), "ppe_solver must be one of"),
+])
+def test_bad_scene_parameters(kw, match):
+    with pytest.raises(ValueError, match=match):
+        scenes.hydrostatic(**kw)
