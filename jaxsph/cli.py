@@ -2,7 +2,8 @@
 
   jaxsph run SCENE --out FILE.h5 [--t-end T] [--resume] [KEY=VALUE ...]
   jaxsph scenes                  list scenes and their parameters (defaults, units)
-  jaxsph demo                    print the operator accuracy table on jittered lattices
+  jaxsph demo                    the hydrostatic tank at small size, both schemes (the main job)
+  jaxsph accuracy                print the operator accuracy table on jittered lattices
 """
 from __future__ import annotations
 
@@ -12,9 +13,35 @@ import time
 
 
 def demo(args) -> int:
-    import jax
+    """The main job at small size: the hydrostatic tank over a wavy bottom, both schemes."""
+    from . import driver, plotting, scenes
+    from . import io as jio
+    from .scenes.hydrostatic import exact_pressure, pressure_errors
 
-    jax.config.update("jax_enable_x64", True)
+    out = {}
+    t0 = time.perf_counter()
+    print(f"hydrostatic tank, R = {args.rsin} cm, d0 = {args.d0} cm, t_end = {args.t_end} s, both schemes")
+    for scheme in ("2nd-1st", "0th-0th"):
+        scene = scenes.hydrostatic(rsin=args.rsin, d0=args.d0, scheme=scheme, output_interval=args.t_end / 5)
+        path = f"{args.prefix}_{scheme}.h5"
+        driver.run(scene, args.t_end, path, chunk=100, progress=not args.quiet)
+        snap = jio.read_snapshot(path)
+        f = snap["kind"] == 0
+        e = pressure_errors(snap["x"][f], snap["y"][f], snap["p"][f], bed=scene.params.bathymetry)
+        d = jio.read_diagnostics(path)
+        print(f"  {scheme}: {int(f.sum())} fluid particles, {int(d['step'][-1])} steps, pressure error "
+              f"L2 {100 * e['l2']:.2f} %, max {100 * e['max']:.2f} % of rho g H, bottom third "
+              f"{100 * e['l2_bottom_third']:.2f} %; PPE {d['ppe_iterations'].mean():.0f} iterations/step; "
+              f"output {path}")
+        out[f"{scheme} (L2 {100 * e['l2']:.2f} %)"] = snap
+    plotting.pressure_fields(out, f"{args.prefix}_pressure.png", title=f"t = {args.t_end} s")
+    plotting.pressure_profile(out, f"{args.prefix}_profile.png", exact_pressure, x_band=(10, 15))
+    print(f"  figures {args.prefix}_pressure.png, {args.prefix}_profile.png; done in "
+          f"{time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+def accuracy(args) -> int:
     from . import accuracy as acc
 
     t0 = time.perf_counter()
@@ -103,8 +130,14 @@ def list_scenes(args) -> int:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="jaxsph", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    d = sub.add_parser("demo", help="print the operator accuracy table")
-    d.add_argument("--resolutions", type=int, nargs="+", default=[10, 20, 40, 80],
+    d = sub.add_parser("demo", help="run the hydrostatic tank at small size, both schemes")
+    d.add_argument("--d0", type=float, default=1.25)
+    d.add_argument("--rsin", type=float, default=6.0)
+    d.add_argument("--t-end", type=float, default=0.5)
+    d.add_argument("--prefix", default="jaxsph_demo")
+    d.add_argument("--quiet", action="store_true")
+    a = sub.add_parser("accuracy", help="print the operator accuracy table")
+    a.add_argument("--resolutions", type=int, nargs="+", default=[10, 20, 40, 80],
                    help="particles per unit length for the convergence table")
     r = sub.add_parser("run", help="run a scene with the driver, writing HDF5")
     r.add_argument("scene")
@@ -119,7 +152,7 @@ def main(argv=None) -> int:
         if args.command != "run" or any(r.startswith("-") for r in rest):
             parser.error(f"unrecognized arguments: {' '.join(rest)}")
         args.assignments = list(args.assignments) + rest
-    return {"demo": demo, "run": run_scene, "scenes": list_scenes}[args.command](args)
+    return {"demo": demo, "accuracy": accuracy, "run": run_scene, "scenes": list_scenes}[args.command](args)
 
 
 if __name__ == "__main__":

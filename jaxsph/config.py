@@ -77,7 +77,7 @@ class Config:
     free_surface_beta: float = 0.97
     surface_offset: bool = True
     ppe_solver: str = "bicgstab"
-    ppe_tol: float = 1e-9
+    ppe_tol: float = 1e-8
     ppe_accept: float = 1e-6
     ppe_maxiter: int = 2000
     xsph: bool = True

@@ -32,6 +32,7 @@ class SolveResult(NamedTuple):
     x: jax.Array
     iterations: jax.Array  # int32; -1 where the backend does not report it
     residual: jax.Array  # true relative residual ||b - A x|| / ||b|| (absolute if b = 0)
+    initial_residual: jax.Array  # the same for the initial guess x0 (how good the warm start was)
 
 
 def _bicgstab(a, b, x0, m, tol, maxiter):
@@ -119,7 +120,6 @@ def solve(matvec, b, x0, *, method="bicgstab", precond=None, tol=1e-8, maxiter=1
         fn = {"scipy_bicgstab": jsl.bicgstab, "scipy_gmres": jsl.gmres, "scipy_cg": jsl.cg}[method]
         x, _ = fn(matvec, b, **kw)
         k = jnp.int32(-1)
-    r = b - matvec(x)
     bn = jnp.linalg.norm(b)
-    res = jnp.linalg.norm(r) / jnp.where(bn > 0, bn, 1.0)
-    return SolveResult(x, k, lax.stop_gradient(res))
+    rel = lambda v: lax.stop_gradient(jnp.linalg.norm(b - matvec(v)) / jnp.where(bn > 0, bn, 1.0))
+    return SolveResult(x, k, rel(x), rel(x0))

@@ -155,7 +155,7 @@ def make_step(config: Config):
 
         new = st.State(xi1, zeta1, u1, v1, p_new, rho, free, s.kind, s.t + dt, s.step + 1, status)
         bulk = fluid & ~free
-        info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, ppe_residual=sol.residual,
+        info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, ppe_residual=sol.residual, ppe_initial_residual=sol.initial_residual,
                     max_speed=jnp.sqrt(jnp.max(jnp.where(fluid, u1**2 + v1**2, 0.0))),
                     fluid_volume=jnp.sum(jnp.where(bulk, rho0 * vol / rho, jnp.where(fluid, vol, 0.0))),
                     status=status)

@@ -7,12 +7,22 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_demo_runs(capsys):
+def test_accuracy_table_runs(capsys):
     from jaxsph import cli
 
-    assert cli.main(["demo", "--resolutions", "10", "20", "40"]) == 0
+    assert cli.main(["accuracy", "--resolutions", "10", "20", "40"]) == 0
     out = capsys.readouterr().out
     assert "sph2" in out and "order" in out
+
+
+def test_demo_runs(capsys, tmp_path):
+    from jaxsph import cli
+
+    prefix = str(tmp_path / "demo")
+    assert cli.main(["demo", "--d0", "2.5", "--t-end", "0.02", "--prefix", prefix, "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "2nd-1st" in out and "0th-0th" in out and "L2" in out
+    assert (tmp_path / "demo_pressure.png").exists() and (tmp_path / "demo_2nd-1st.h5").exists()
 
 
 def test_operator_benchmark_smoke(tmp_path):

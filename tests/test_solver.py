@@ -39,8 +39,8 @@ def test_hydrostatic_balance_short_run(reference_run, report):
     scene, s, info = reference_run
     assert int(s.status) == 0
     e = errors(scene, s)
-    # tolerance: the correct solver gives ~1.2 % here (surface sloshing of the d0-jagged initial
-    # surface); the seed's Jacobian sign gives ~27 % and the seed's PPE sign blows up
+    # tolerance: the correct solver gives 1.1 % here (d0 = 2.5 cm barely resolves the bed);
+    # the seed's Jacobian sign gives ~25 % and the seed's PPE sign blows up (tests below)
     assert e["l2"] < 0.03, e
     assert e["l2_bottom_third"] < 0.03, e
     assert np.all(info["ppe_residual"] <= scene.config.ppe_accept)

@@ -7,6 +7,7 @@ import numpy as np
 
 from .. import bathymetry as bm
 from ..config import SCHEMES, Params, check_params
+from ..state import FLUID
 from . import Scene
 from .tank import check_multiple, check_positive, initial_state, tank_config, tank_particles
 
@@ -39,8 +40,9 @@ def hydrostatic(rsin=6.0, d0=0.5, scheme="2nd-1st", dt=None, alpha=1e-2, nu=9.8e
                 adaptive_dt=False, **config_overrides) -> Scene:
     """Still water of depth H over y = -R sin(2 pi x / 50) in a closed tank (paper Table 2).
 
-    The fluid fills the (xi, zeta) lattice for 0 < zeta < H - h(xi): a flat physical surface at
-    y = H (METHOD.md §10.1). Exact solution p = rho0 g (H - y). Side walls reach zeta = H + R + 3 d0.
+    The fluid fills each lattice column with round((H - h) / d0) particles, stretched uniformly to
+    0 < zeta < H - h(xi): a flat physical surface at y = H (METHOD.md §10.1). Exact solution
+    p = rho0 g (H - y). Side walls reach zeta = H + R + 3 d0.
     """
     check_positive("d0", d0)
     check_positive("width", width)
@@ -63,8 +65,16 @@ def hydrostatic(rsin=6.0, d0=0.5, scheme="2nd-1st", dt=None, alpha=1e-2, nu=9.8e
     config = tank_config(width, wall_top, d0, LAYERS, scheme=scheme, transform=rsin != 0, dtype=dtype,
                          ppe_solver=ppe_solver, xsph=xsph, dynamic_stabilizer=dynamic_stabilizer,
                          shifting=shifting, adaptive_dt=adaptive_dt, **config_overrides)
+    column = depth - np.asarray(bed.h(np.asarray((np.arange(round(width / d0)) + 0.5) * d0)))
+    n_col = np.maximum(np.round(column / d0), 1)
     xi, zeta, kind = tank_particles(width, wall_top, d0, LAYERS,
-                                    lambda x, z: z < depth - np.asarray(bed.h(x)))
+                                    lambda x, z: z < d0 * n_col[np.clip((x / d0).astype(int), 0, n_col.size - 1)])
+    # stretch each column uniformly so that its n particles fill 0 < zeta < H - h(xi) exactly: a flat
+    # physical surface (a d0-jagged one would start grid-scale gravity waves), spacing within
+    # d0 / (2 n) of d0
+    f = kind == FLUID
+    col = np.clip((xi / d0).astype(int), 0, n_col.size - 1)
+    zeta = np.where(f, zeta * (column / (d0 * n_col))[col], zeta)
     state = initial_state(xi, zeta, kind, dtype)
     args = dict(rsin=rsin, d0=d0, scheme=scheme, dt=dt, alpha=alpha, nu=nu, g=g, rho0=rho0, width=width,
                 depth=depth, t_end=t_end, output_interval=output_interval, dtype=dtype, ppe_solver=ppe_solver,

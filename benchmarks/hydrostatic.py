@@ -1,0 +1,163 @@
+"""The paper's §5.1 hydrostatic tank: validation runs, the stability sweep, and performance.
+
+  python benchmarks/hydrostatic.py validate [--d0 0.5] [--t-end 10] [--rsin 2 6 10]
+  python benchmarks/hydrostatic.py sweep    [--d0 1.0] [--t-end 1] [--rsin 2 4 ... 24]
+  python benchmarks/hydrostatic.py perf     [--d0 0.5] [--steps 50]
+
+Runs are resumable: each run's HDF5 output (not committed) lives in --work and is resumed if it
+is unfinished; each finished run's metrics go to <results>/<mode>_<tag>.json at once, so a killed
+batch loses at most the run in progress. Figures (PNG) and the summary JSON go to
+benchmarks/results/.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import numpy as np
+
+from common import RESULTS, machine, write
+
+import jaxsph
+from jaxsph import io, plotting, scenes
+from jaxsph.scenes.hydrostatic import exact_pressure, pressure_errors
+
+OUT = RESULTS / "hydrostatic"
+
+
+def tag(scheme, rsin, d0, t_end):
+    return f"{scheme}_R{rsin:g}_d{d0:g}_t{t_end:g}"
+
+
+def one_run(scheme, rsin, d0, t_end, work: Path, extra: dict):
+    """Runs (or resumes) one case; returns its metrics dict."""
+    scene = scenes.hydrostatic(rsin=rsin, d0=d0, scheme=scheme, output_interval=max(t_end / 10, 1e-3), **extra)
+    h5 = work / f"{tag(scheme, rsin, d0, t_end)}.h5"
+    resume = h5.exists() and len(io.snapshot_names(h5)) > 1
+    t0 = time.perf_counter()
+    res = dict(scheme=scheme, rsin=rsin, d0=d0, t_end=t_end, particles=int(scene.state.xi.size),
+               fluid=int((np.asarray(scene.state.kind) == 0).sum()), dt=scene.params.dt, extra=extra)
+    try:
+        jaxsph.run(scene, t_end, h5, resume=resume, chunk=200)
+        res.update(stable=True, diagnosis="ok")
+    except jaxsph.SimulationError as e:
+        res.update(stable=False, diagnosis=str(e))
+    res["wall_s_this_session"] = time.perf_counter() - t0
+    snap = io.read_snapshot(h5)
+    f = snap["kind"] == 0
+    res["t_reached"] = float(snap["t"])
+    res.update(pressure_errors(snap["x"][f], snap["y"][f], snap["p"][f], bed=scene.params.bathymetry))
+    d = io.read_diagnostics(h5)
+    res["steps"] = int(d["step"][-1]) if d["step"].size else 0
+    res["ppe_iterations_mean"] = float(d["ppe_iterations"].mean()) if d["step"].size else None
+    res["ppe_iterations_max"] = float(d["ppe_iterations"].max()) if d["step"].size else None
+    res["max_speed_final"] = float(d["max_speed"][-1]) if d["step"].size else None
+    fs0 = io.read_snapshot(h5, io.snapshot_names(h5)[1]) if len(io.snapshot_names(h5)) > 1 else snap
+    res["free_surface_count"] = [int(fs0["free_surface"].sum()), int(snap["free_surface"].sum())]
+    # failure criteria of the stability map: NaN / wall penetration (SimulationError),
+    # free-surface break-up (flagged particles grow by half), pressure error above 5 %
+    broke = res["free_surface_count"][1] > 1.5 * max(res["free_surface_count"][0], 1)
+    res["failed_because"] = (None if res["stable"] and not broke and res["l2"] <= 0.05 else
+                             res["diagnosis"] if not res["stable"] else
+                             "free-surface break-up" if broke else "L2 error above 5 %")
+    res["h5"] = str(h5)
+    return res
+
+
+def batch(mode, args):
+    OUT.mkdir(parents=True, exist_ok=True)
+    work = Path(args.work)
+    work.mkdir(parents=True, exist_ok=True)
+    extra = json.loads(args.extra) if args.extra else {}
+    rows = []
+    for rsin in args.rsin:
+        for scheme in args.schemes:
+            path = OUT / f"{mode}_{tag(scheme, rsin, args.d0, args.t_end)}.json"
+            if path.exists():
+                rows.append(json.loads(path.read_text()))
+                continue
+            r = one_run(scheme, rsin, args.d0, args.t_end, work, extra)
+            r["machine"] = machine()
+            path.write_text(json.dumps(r, indent=2))
+            rows.append(r)
+            print(json.dumps({k: r[k] for k in ("scheme", "rsin", "stable", "l2", "l2_bottom_third", "steps",
+                                                "wall_s_this_session", "failed_because")}), flush=True)
+    write(f"hydrostatic_{mode}_d{args.d0:g}_t{args.t_end:g}", {"rows": rows})
+    return rows
+
+
+def figures(rows, prefix):
+    by_r = {}
+    for r in rows:
+        by_r.setdefault(r["rsin"], {})[r["scheme"]] = r
+    for rsin, runs in by_r.items():
+        snaps = {f"{s} (L2 {100 * r['l2']:.2g} %)": io.read_snapshot(r["h5"]) for s, r in sorted(runs.items())
+                 if Path(r["h5"]).exists()}
+        if not snaps:
+            continue
+        t = next(iter(runs.values()))["t_reached"]
+        plotting.pressure_fields(snaps, RESULTS / f"{prefix}_field_R{rsin:g}.png",
+                                 title=f"hydrostatic tank, R = {rsin:g} cm, t = {t:g} s")
+        plotting.pressure_profile(snaps, RESULTS / f"{prefix}_profile_R{rsin:g}.png", exact_pressure,
+                                  title=f"R = {rsin:g} cm, x in [10, 15] cm (under a crest)", x_band=(10, 15))
+
+
+def perf(args):
+    """Step cost split on one warm machine: neighbors, operator set-up, PPE, rest."""
+    import jax
+
+    from jaxsph import solver
+
+    rows = []
+    for dtype in ("float32", "float64"):
+        scene = scenes.hydrostatic(rsin=6.0, d0=args.d0, dtype=dtype)
+        search = solver.search_for(scene.config)
+        nb = search.allocate(scene.state.xi, scene.state.zeta)
+        t0 = time.perf_counter()
+        (s, nb), info = solver.simulate_jit(scene.config, scene.params, scene.state, nb, args.steps)
+        jax.block_until_ready(s)
+        first = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        (s, nb), info = solver.simulate_jit(scene.config, scene.params, s, nb, args.steps)
+        jax.block_until_ready(s)
+        wall = (time.perf_counter() - t0) / args.steps
+        n = int(s.xi.size)
+        it = np.asarray(info["ppe_iterations"])
+        rows.append(dict(dtype=dtype, particles=n, ms_per_step=1e3 * wall, us_per_particle_step=1e6 * wall / n,
+                         steps_per_s=1 / wall, compile_s=first - wall * args.steps, ppe_iterations_mean=float(it.mean()),
+                         ppe_initial_residual_median=float(np.median(np.asarray(info["ppe_initial_residual"])))))
+        print(rows[-1], flush=True)
+    write(f"hydrostatic_perf_d{args.d0:g}", {"rows": rows})
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("mode", choices=("validate", "sweep", "perf"))
+    ap.add_argument("--d0", type=float, default=0.5)
+    ap.add_argument("--t-end", type=float, default=10.0)
+    ap.add_argument("--rsin", type=float, nargs="+", default=None)
+    ap.add_argument("--schemes", nargs="+", default=["2nd-1st", "0th-0th"])
+    ap.add_argument("--steps", type=int, default=50)
+    ap.add_argument("--work", default="/tmp/jaxsph_hydrostatic_runs")
+    ap.add_argument("--extra", default="", help="JSON of extra scene parameters")
+    args = ap.parse_args()
+    if args.mode == "perf":
+        return perf(args)
+    if args.rsin is None:
+        args.rsin = [2.0, 6.0, 10.0] if args.mode == "validate" else [float(r) for r in range(2, 25, 2)]
+    rows = batch(args.mode, args)
+    prefix = f"hydrostatic_{args.mode}_d{args.d0:g}_t{args.t_end:g}"
+    if args.mode == "validate":
+        figures(rows, prefix)
+    else:
+        plotting.stability_map([dict(r, stable=r["failed_because"] is None) for r in rows],
+                               RESULTS / f"{prefix}_stability.png", title=f"stability, d0 = {args.d0:g} cm, t = {args.t_end:g} s")
+
+
+if __name__ == "__main__":
+    main()
