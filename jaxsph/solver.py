@@ -57,7 +57,8 @@ def make_step(config: Config):
     guard = dict(min_neighbors=config.min_neighbors, max_cond=config.max_cond)
     xi_min, xi_max, zeta_min = config.walls
 
-    def step(carry, params: Params):
+    def step(carry, params: Params, capture: bool = False):
+        """capture=True also returns the assembled PPE in info["ppe"] (for solver studies)."""
         s, nbrs = carry
         nbrs = search.update(s.xi, s.zeta, nbrs)
         dtype = s.u.dtype
@@ -159,6 +160,8 @@ def make_step(config: Config):
                     max_speed=jnp.sqrt(jnp.max(jnp.where(fluid, u1**2 + v1**2, 0.0))),
                     fluid_volume=jnp.sum(jnp.where(bulk, rho0 * vol / rho, jnp.where(fluid, vol, 0.0))),
                     status=status)
+        if capture:
+            info["ppe"] = ppe
         return (new, nbrs), info
 
     return step

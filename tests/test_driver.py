@@ -117,3 +117,10 @@ def test_cli_scenes_and_bad_parameter(capsys):
     assert cli.main(["run", "hydrostatic", "--out", "/dev/null", "rsin=60"]) == 2
     assert "rsin = 60" in capsys.readouterr().err
     assert cli.main(["run", "hydrostatic", "--out", "/dev/null", "radius=3"]) == 2
+
+
+def test_unconverged_ppe_stops_the_run(tmp_path):
+    scene = scenes.hydrostatic(ppe_maxiter=3, **ARGS)
+    with pytest.raises(driver.SimulationError, match="pressure Poisson solve did not converge"):
+        jaxsph.run(scene, T_END, tmp_path / "ppe.h5", chunk=CHUNK, progress=False)
+    assert io.read_snapshot(tmp_path / "ppe.h5")["step"] == 0
