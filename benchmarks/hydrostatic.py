@@ -107,15 +107,49 @@ def figures(rows, prefix):
                                   title=f"R = {rsin:g} cm, x in [10, 15] cm (under a crest)", x_band=(10, 15))
 
 
+VARIANTS = {  # name: (scene arguments); "model no more than a scene needs" pairs
+    "2nd-1st R=6": dict(rsin=6.0),
+    "0th-0th R=6": dict(rsin=6.0, scheme="0th-0th"),
+    "2nd-1st R=6 no stabilizers": dict(rsin=6.0, xsph=False, dynamic_stabilizer=False, shifting=False),
+    "2nd-1st flat, transform compiled out": dict(rsin=0.0),
+    "2nd-1st flat, transform computed": dict(rsin=0.0, transform=True),
+}
+
+
 def perf(args):
-    """Step cost split on one warm machine: neighbors, operator set-up, PPE, rest."""
+    """Step cost and its split (neighbors, operator set-up, PPE, rest), one warm process."""
+    import resource
+
     import jax
 
-    from jaxsph import solver
+    from jaxsph import coordinates as co
+    from jaxsph import operators as op
+    from jaxsph import pressure, solver
+
+    def setup_fn(config):
+        def f(s, nb, params):
+            vol = jax.numpy.full(s.xi.shape, config.d0**2, s.xi.dtype)
+            pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h)
+            c = op.corrected_kernel_gradient(pr)
+            g1 = op.first_order_gradient_stencil(pr, c)
+            sec = op.sph2(pr, c).second if config.scheme == "2nd-1st" else op.espanol_revenga_stencil(pr)
+            b = params.bathymetry
+            return co.laplacian_stencil(sec, g1, b.dh(s.xi), b.d2h(s.xi)).coef, g1.coef
+        return jax.jit(f)
+
+    def best(fn, *a, n=3):
+        jax.block_until_ready(fn(*a))
+        ts = []
+        for _ in range(n):
+            t0 = time.perf_counter()
+            jax.block_until_ready(fn(*a))
+            ts.append(time.perf_counter() - t0)
+        return min(ts)
 
     rows = []
-    for dtype in ("float32", "float64"):
-        scene = scenes.hydrostatic(rsin=6.0, d0=args.d0, dtype=dtype)
+    variants = [(k, v, "float64") for k, v in VARIANTS.items()] + [("2nd-1st R=6", VARIANTS["2nd-1st R=6"], "float32")]
+    for name, kw, dtype in variants:
+        scene = scenes.hydrostatic(d0=args.d0, dtype=dtype, **kw)
         search = solver.search_for(scene.config)
         nb = search.allocate(scene.state.xi, scene.state.zeta)
         t0 = time.perf_counter()
@@ -127,12 +161,27 @@ def perf(args):
         jax.block_until_ready(s)
         wall = (time.perf_counter() - t0) / args.steps
         n = int(s.xi.size)
+        step = solver.make_step(scene.config)
+        _, cap = jax.jit(lambda c, p: step(c, p, capture=True))((s, nb), scene.params)
+        t_ppe = best(jax.jit(lambda g: pressure.solve(cap["ppe"], g, method=scene.config.ppe_solver,
+                                                      tol=scene.config.ppe_tol, maxiter=scene.config.ppe_maxiter)), s.p)
+        t_setup = best(setup_fn(scene.config), s, nb, scene.params)
+        upd = jax.jit(search.update)
+        t_reuse = best(upd, s.xi, s.zeta, nb)
+        from jaxsph.driver import _rebuild_jit
+        t_rebuild = best(_rebuild_jit, search, s, nb)
         it = np.asarray(info["ppe_iterations"])
-        rows.append(dict(dtype=dtype, particles=n, ms_per_step=1e3 * wall, us_per_particle_step=1e6 * wall / n,
-                         steps_per_s=1 / wall, compile_s=first - wall * args.steps, ppe_iterations_mean=float(it.mean()),
-                         ppe_initial_residual_median=float(np.median(np.asarray(info["ppe_initial_residual"])))))
+        rows.append(dict(variant=name, dtype=dtype, particles=n, ms_per_step=1e3 * wall,
+                         us_per_particle_step=1e6 * wall / n, steps_per_s=1 / wall,
+                         compile_s=first - wall * args.steps, ppe_iterations_mean=float(it.mean()),
+                         ppe_initial_residual_median=float(np.median(np.asarray(info["ppe_initial_residual"]))),
+                         split_ms=dict(neighbors_reuse=1e3 * t_reuse, neighbors_rebuild=1e3 * t_rebuild,
+                                       operator_setup=1e3 * t_setup, ppe=1e3 * t_ppe,
+                                       rest=1e3 * (wall - t_reuse - t_setup - t_ppe)),
+                         peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024))
         print(rows[-1], flush=True)
-    write(f"hydrostatic_perf_d{args.d0:g}", {"rows": rows})
+    write(f"hydrostatic_perf_d{args.d0:g}", {"rows": rows, "steps": args.steps,
+                                             "note": "split: separately timed pieces of one step; rest = step - the others"})
 
 
 def main():

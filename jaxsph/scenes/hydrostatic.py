@@ -30,6 +30,7 @@ PARAMETERS = (
     ("dynamic_stabilizer", True, "dynamic stabilizer"),
     ("shifting", True, "optimized particle shifting"),
     ("adaptive_dt", False, "adaptive time step (dt is then its upper bound)"),
+    ("transform", None, "apply the coordinate transformation (default: only if rsin != 0)"),
 )
 LAYERS = 3
 
@@ -37,7 +38,7 @@ LAYERS = 3
 def hydrostatic(rsin=6.0, d0=0.5, scheme="2nd-1st", dt=None, alpha=1e-2, nu=9.8e-3, g=980.0, rho0=1.0,
                 width=50.0, depth=50.0, t_end=10.0, output_interval=0.1, dtype="float64",
                 ppe_solver="bicgstab", xsph=True, dynamic_stabilizer=True, shifting=True,
-                adaptive_dt=False, **config_overrides) -> Scene:
+                adaptive_dt=False, transform=None, **config_overrides) -> Scene:
     """Still water of depth H over y = -R sin(2 pi x / 50) in a closed tank (paper Table 2).
 
     The fluid fills each lattice column with round((H - h) / d0) particles, stretched uniformly to
@@ -62,7 +63,7 @@ def hydrostatic(rsin=6.0, d0=0.5, scheme="2nd-1st", dt=None, alpha=1e-2, nu=9.8e
     check_positive("t_end", t_end)
     check_positive("output_interval", output_interval)
     wall_top = depth + abs(rsin) + LAYERS * d0
-    config = tank_config(width, wall_top, d0, LAYERS, scheme=scheme, transform=rsin != 0, dtype=dtype,
+    config = tank_config(width, wall_top, d0, LAYERS, scheme=scheme, transform=(rsin != 0) if transform is None else bool(transform), dtype=dtype,
                          ppe_solver=ppe_solver, xsph=xsph, dynamic_stabilizer=dynamic_stabilizer,
                          shifting=shifting, adaptive_dt=adaptive_dt, **config_overrides)
     column = depth - np.asarray(bed.h(np.asarray((np.arange(round(width / d0)) + 0.5) * d0)))
@@ -79,7 +80,7 @@ def hydrostatic(rsin=6.0, d0=0.5, scheme="2nd-1st", dt=None, alpha=1e-2, nu=9.8e
     args = dict(rsin=rsin, d0=d0, scheme=scheme, dt=dt, alpha=alpha, nu=nu, g=g, rho0=rho0, width=width,
                 depth=depth, t_end=t_end, output_interval=output_interval, dtype=dtype, ppe_solver=ppe_solver,
                 xsph=xsph, dynamic_stabilizer=dynamic_stabilizer, shifting=shifting, adaptive_dt=adaptive_dt,
-                **config_overrides)
+                transform=transform, **config_overrides)
     return Scene("hydrostatic", config, params, state, args, "cm, g, s (pressure in g/(cm s^2) = 0.1 Pa)",
                  t_end, output_interval)
 
