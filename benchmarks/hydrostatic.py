@@ -30,14 +30,15 @@ from jaxsph.scenes.hydrostatic import exact_pressure, pressure_errors
 OUT = RESULTS / "hydrostatic"
 
 
-def tag(scheme, rsin, d0, t_end):
-    return f"{scheme}_R{rsin:g}_d{d0:g}_t{t_end:g}"
+def tag(scheme, rsin, d0, t_end, extra=None):
+    ext = "".join(f"_{k}{v}" for k, v in sorted((extra or {}).items()))
+    return f"{scheme}_R{rsin:g}_d{d0:g}_t{t_end:g}{ext}"
 
 
 def one_run(scheme, rsin, d0, t_end, work: Path, extra: dict):
     """Runs (or resumes) one case; returns its metrics dict."""
     scene = scenes.hydrostatic(rsin=rsin, d0=d0, scheme=scheme, output_interval=max(t_end / 10, 1e-3), **extra)
-    h5 = work / f"{tag(scheme, rsin, d0, t_end)}.h5"
+    h5 = work / f"{tag(scheme, rsin, d0, t_end, extra)}.h5"
     resume = h5.exists() and len(io.snapshot_names(h5)) > 1
     t0 = time.perf_counter()
     res = dict(scheme=scheme, rsin=rsin, d0=d0, t_end=t_end, particles=int(scene.state.xi.size),
@@ -77,7 +78,7 @@ def batch(mode, args):
     rows = []
     for rsin in args.rsin:
         for scheme in args.schemes:
-            path = OUT / f"{mode}_{tag(scheme, rsin, args.d0, args.t_end)}.json"
+            path = OUT / f"{mode}_{tag(scheme, rsin, args.d0, args.t_end, extra)}.json"
             if path.exists():
                 rows.append(json.loads(path.read_text()))
                 continue
@@ -87,7 +88,8 @@ def batch(mode, args):
             rows.append(r)
             print(json.dumps({k: r[k] for k in ("scheme", "rsin", "stable", "l2", "l2_bottom_third", "steps",
                                                 "wall_s_this_session", "failed_because")}), flush=True)
-    write(f"hydrostatic_{mode}_d{args.d0:g}_t{args.t_end:g}", {"rows": rows})
+    write(f"hydrostatic_{mode}_d{args.d0:g}_t{args.t_end:g}" + "".join(f"_{k}{v}" for k, v in sorted(extra.items())),
+          {"rows": rows})
     return rows
 
 

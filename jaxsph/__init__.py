@@ -16,7 +16,7 @@ from . import pressure, scenes, solver, stabilization, state  # noqa: E402
 from .config import Config, Params  # noqa: E402
 from .driver import SimulationError, run  # noqa: E402
 from .operators import second_derivatives  # noqa: E402
-from .solver import simulate  # noqa: E402
+from .solver import simulate_jit as simulate  # noqa: E402
 from .state import State  # noqa: E402
 
 __version__ = "0.1.0"

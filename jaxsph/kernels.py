@@ -40,6 +40,12 @@ def dw_over_r(r, h):
     return sigma(h) * jnp.where(q < 1.0, inner, outer)
 
 
+def safe_hypot(x, y):
+    """sqrt(x^2 + y^2) whose derivative is 0, not NaN, where x = y = 0."""
+    r2 = x * x + y * y
+    return jnp.where(r2 > 0, jnp.sqrt(jnp.where(r2 > 0, r2, 1.0)), 0.0)
+
+
 def grad_w(dx, dy, h):
     """Kernel gradient with respect to r_i for the offset r_ij = (dx, dy) = r_j - r_i.
 

@@ -141,7 +141,8 @@ def _guarded_inverse(a, count, min_neighbors, max_cond):
     """
     n = a.shape[-1]
     eye = jnp.eye(n, dtype=a.dtype)
-    norm = jnp.sqrt(jnp.sum(a * a, axis=(-2, -1)))
+    norm2 = jnp.sum(a * a, axis=(-2, -1))
+    norm = jnp.where(norm2 > 0, jnp.sqrt(jnp.where(norm2 > 0, norm2, 1.0)), 0.0)  # NaN-free at 0
     det = jnp.linalg.det(a)
     # relative determinant: 1 for a scaled rotation, 0 for a singular matrix
     rdet = jnp.abs(det) / jnp.maximum(norm / np.sqrt(n), 1e-300) ** n

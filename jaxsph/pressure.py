@@ -26,6 +26,7 @@ import jax
 import jax.numpy as jnp
 
 from . import krylov
+from .kernels import safe_hypot
 from .operators import Pairs, Stencil
 
 
@@ -51,7 +52,7 @@ def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0):
     """
     nx, nz = -jnp.sum(pr.vol * pr.gx, 1), -jnp.sum(pr.vol * pr.gy, 1)
     nx_phys, ny_phys = nx - hp * nz, nz
-    norm = jnp.sqrt(nx_phys**2 + ny_phys**2)
+    norm = safe_hypot(nx_phys, ny_phys)
     ny = jnp.where(norm > 0, ny_phys / jnp.where(norm > 0, norm, 1.0), 0.0)
     return jnp.where(free_surface, rho0 * gravity * jnp.maximum(ny, 0.0) * 0.5 * d0, 0.0)
 

@@ -85,7 +85,7 @@ def make_step(config: Config):
             y_phys = s.zeta
 
         # time step: fixed, or adaptive from Courant, viscous and force limits (METHOD.md §9)
-        speed = jnp.sqrt(jnp.max(jnp.where(fluid, s.u**2 + s.v**2, 0.0)))
+        speed = jnp.max(jnp.where(fluid, kernels.safe_hypot(s.u, s.v), 0.0))
         if config.adaptive_dt:
             dt = jnp.minimum(params.dt, config.courant * d0 / jnp.maximum(speed, 1e-30))
             dt = jnp.minimum(dt, 0.125 * d0 * d0 / jnp.maximum(params.nu, 1e-30))
@@ -157,7 +157,7 @@ def make_step(config: Config):
         new = st.State(xi1, zeta1, u1, v1, p_new, rho, free, s.kind, s.t + dt, s.step + 1, status)
         bulk = fluid & ~free
         info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, ppe_residual=sol.residual, ppe_initial_residual=sol.initial_residual,
-                    max_speed=jnp.sqrt(jnp.max(jnp.where(fluid, u1**2 + v1**2, 0.0))),
+                    max_speed=jnp.max(jnp.where(fluid, kernels.safe_hypot(u1, v1), 0.0)),
                     fluid_volume=jnp.sum(jnp.where(bulk, rho0 * vol / rho, jnp.where(fluid, vol, 0.0))),
                     status=status)
         if capture:

@@ -48,13 +48,13 @@ def shifting(pr: Pairs, fluid, free_surface, *, d0, h, coeff, cap, min_neighbors
     gcx, gcy = jnp.sum(f * pr.gx, 1), jnp.sum(f * pr.gy, 1)
     dx, dy = -coeff * h * h * gcx, -coeff * h * h * gcy
     nx, ny = -jnp.sum(pr.vol * pr.gx, 1), -jnp.sum(pr.vol * pr.gy, 1)
-    nn = jnp.sqrt(nx * nx + ny * ny)
+    nn = kernels.safe_hypot(nx, ny)
     nn_safe = jnp.where(nn > 0, nn, 1.0)
     nx, ny = jnp.where(nn > 0, nx / nn_safe, 0.0), jnp.where(nn > 0, ny / nn_safe, 0.0)
     near = free_surface | jnp.any(pr.mask & free_surface[pr.idx], 1)
     dot = dx * nx + dy * ny
     dx, dy = jnp.where(near, dx - dot * nx, dx), jnp.where(near, dy - dot * ny, dy)
-    mag = jnp.sqrt(dx * dx + dy * dy)
+    mag = kernels.safe_hypot(dx, dy)
     scale = jnp.where(mag > cap * d0, cap * d0 / jnp.where(mag > 0, mag, 1.0), 1.0)
     keep = fluid & (pr.count >= min_neighbors)
     return jnp.where(keep, dx * scale, 0.0), jnp.where(keep, dy * scale, 0.0)
