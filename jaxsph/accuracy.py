@@ -77,6 +77,17 @@ def interior(x, y, margin):
             & (y > y.min() + margin) & (y < y.max() - margin))
 
 
+def _evaluate(x, y, vol, d0, field, h_over_d0):
+    """all_operators on ``field`` sampled at the points: (outputs as NumPy, interior mask,
+    (exact gradient, exact second derivatives))."""
+    h = h_over_d0 * d0
+    phi, grad, second = field(x, y)
+    nbrs = lattice_neighbors(x, y, h)
+    out = jax.tree.map(np.asarray, all_operators(jnp.asarray(x), jnp.asarray(y), jnp.asarray(vol),
+                                                 nbrs.idx, jnp.asarray(h), jnp.asarray(phi)))
+    return out, interior(x, y, 2 * h), (grad, second)
+
+
 def model_errors(x, y, vol, d0, field, *, h_over_d0=H_OVER_D0):
     """Max abs errors of each model against ``field``'s exact derivatives.
 
@@ -84,12 +95,7 @@ def model_errors(x, y, vol, d0, field, *, h_over_d0=H_OVER_D0):
     Truncated-support particles are those within 2h of the cloud's edge; only particles whose
     SPH(2) guard accepted M_i are counted for sph2 and grad2 (the rest fall back, by design).
     """
-    h = h_over_d0 * d0
-    phi, grad, second = field(x, y)
-    nbrs = lattice_neighbors(x, y, h)
-    out = jax.tree.map(np.asarray, all_operators(jnp.asarray(x), jnp.asarray(y), jnp.asarray(vol),
-                                                 nbrs.idx, jnp.asarray(h), jnp.asarray(phi)))
-    inner = interior(x, y, 2 * h)
+    out, inner, (grad, second) = _evaluate(x, y, vol, d0, field, h_over_d0)
     ok = out["sph2_ok"]
     lap = second[:, 0] + second[:, 1]
     errs = {
@@ -110,12 +116,7 @@ def model_errors(x, y, vol, d0, field, *, h_over_d0=H_OVER_D0):
 
 def rms_errors(x, y, vol, d0, field, *, h_over_d0=H_OVER_D0):
     """RMS errors (over particles at least 2h inside the cloud) of each Laplacian model."""
-    h = h_over_d0 * d0
-    phi, grad, second = field(x, y)
-    nbrs = lattice_neighbors(x, y, h)
-    out = jax.tree.map(np.asarray, all_operators(jnp.asarray(x), jnp.asarray(y), jnp.asarray(vol),
-                                                 nbrs.idx, jnp.asarray(h), jnp.asarray(phi)))
-    inner = interior(x, y, 2 * h)
+    out, inner, (grad, second) = _evaluate(x, y, vol, d0, field, h_over_d0)
     lap = second[:, 0] + second[:, 1]
     rms = lambda e: float(np.sqrt(np.mean(e[inner] ** 2)))
     return {"sph2_laplacian": rms(out["sph2"][:, 0] + out["sph2"][:, 1] - lap),
