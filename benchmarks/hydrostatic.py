@@ -202,7 +202,8 @@ def main():
     if args.rsin is None:
         args.rsin = [2.0, 6.0, 10.0] if args.mode == "validate" else [float(r) for r in range(2, 25, 2)]
     rows = batch(args.mode, args)
-    prefix = f"hydrostatic_{args.mode}_d{args.d0:g}_t{args.t_end:g}"
+    extra = json.loads(args.extra) if args.extra else {}
+    prefix = f"hydrostatic_{args.mode}_d{args.d0:g}_t{args.t_end:g}" + "".join(f"_{k}{v}" for k, v in sorted(extra.items()))
     if args.mode == "validate":
         figures(rows, prefix)
     else:
