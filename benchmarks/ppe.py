@@ -45,10 +45,10 @@ def study(scheme, d0, rsin, warmup, methods, tol):
     for method in methods:
         for start, guess in (("cold", jnp.zeros_like(s.p)), ("warm", s.p)):
             f = jax.jit(lambda g: pressure.solve(ppe, g, method=method, tol=tol, maxiter=5000))
-            r = f(guess)
+            r = f(guess)[0]
             jax.block_until_ready(r)
             t0 = time.perf_counter()
-            r = f(guess)
+            r = f(guess)[0]
             jax.block_until_ready(r)
             out["methods"].append(dict(method=method, start=start, iterations=int(r.iterations),
                                        residual=float(r.residual), initial_residual=float(r.initial_residual),

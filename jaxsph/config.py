@@ -55,7 +55,8 @@ class Config:
     Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
     surface_offset: Dirichlet value rho0 g max(n_y, 0) d0/2 instead of 0 (jaxsph.pressure).
     PPE: ppe_solver (krylov.METHODS), ppe_tol (relative residual target), ppe_accept (a larger
-    true residual stops the run), ppe_maxiter.
+    true residual stops the run), ppe_maxiter, ppe_fallback (a method that redoes a solve whose
+    true residual exceeds ppe_accept, from where it stopped; None: no second try).
     Stabilizers (METHOD.md §6), each switchable: xsph / xsph_eps (free-surface particles only);
     dynamic_stabilizer / ds_distance (x d0) / ds_kappa; shifting / shifting_coeff (D = A h^2) /
     shifting_cap (x d0 per step).
@@ -80,6 +81,7 @@ class Config:
     ppe_tol: float = 1e-8
     ppe_accept: float = 1e-6
     ppe_maxiter: int = 2000
+    ppe_fallback: str | None = "scipy_gmres"
     xsph: bool = True
     xsph_eps: float = 0.01
     dynamic_stabilizer: bool = True
@@ -102,6 +104,8 @@ class Config:
             raise ValueError(f"Config.scheme must be one of {SCHEMES}, got {self.scheme!r}")
         if self.ppe_solver not in METHODS:
             raise ValueError(f"Config.ppe_solver must be one of {METHODS}, got {self.ppe_solver!r}")
+        if self.ppe_fallback is not None and self.ppe_fallback not in METHODS:
+            raise ValueError(f"Config.ppe_fallback must be None or one of {METHODS}, got {self.ppe_fallback!r}")
         if self.dtype not in DTYPES:
             raise ValueError(f"Config.dtype must be one of {DTYPES}, got {self.dtype!r}")
         if not 0 < self.free_surface_beta < 1:

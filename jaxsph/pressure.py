@@ -77,8 +77,13 @@ def assemble(pr: Pairs, laplacian: Stencil, fluid, free_surface, y_phys, div_vst
     return PPE(matrix, jnp.where(unknown, rhs, 0.0), unknown, known)
 
 
-def solve(ppe: PPE, p_guess, *, method, tol, maxiter) -> krylov.SolveResult:
-    """Solves the PPE in float64 (matrix-free, Jacobi-preconditioned, warm-started)."""
+def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None):
+    """Solves the PPE in float64 (matrix-free, Jacobi-preconditioned, warm-started).
+
+    With ``fallback`` (a krylov method) and ``accept``: a solve whose true residual exceeds
+    ``accept`` (a BiCGSTAB breakdown or stagnation) is redone with the fallback method, started
+    from where the first stopped. Returns (SolveResult, used_fallback).
+    """
     f64 = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
     a = Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(f64))
     unknown = ppe.unknown
@@ -88,6 +93,14 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter) -> krylov.SolveResult:
     def matvec(x):
         return jnp.where(unknown, a(jnp.where(unknown, x, 0.0))[:, 0], 0.0)
 
-    res = krylov.solve(matvec, ppe.rhs.astype(f64), jnp.where(unknown, p_guess, 0.0).astype(f64),
-                       method=method, precond=lambda r: r / diag, tol=tol, maxiter=maxiter)
-    return res._replace(x=jnp.where(unknown, res.x, ppe.known.astype(res.x.dtype)))
+    rhs = ppe.rhs.astype(f64)
+    go = lambda m, x0: krylov.solve(matvec, rhs, x0, method=m, precond=lambda r: r / diag, tol=tol,
+                                    maxiter=maxiter)
+    res = go(method, jnp.where(unknown, p_guess, 0.0).astype(f64))
+    used = jnp.zeros((), bool)
+    if fallback is not None:
+        used = res.residual > accept
+        second = lambda r: go(fallback, r.x)._replace(iterations=r.iterations,
+                                                       initial_residual=r.initial_residual)
+        res = jax.lax.cond(used, second, lambda r: r, res)
+    return res._replace(x=jnp.where(unknown, res.x, ppe.known.astype(res.x.dtype))), used

@@ -108,8 +108,9 @@ def make_step(config: Config):
             p_surf = pressure.surface_pressure(pr, hp, free, rho0=rho0, gravity=params.gravity, d0=d0)
         ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=rho0_ref,
                                 alpha=params.alpha, dt=dt, gravity=params.gravity, p_surface=p_surf)
-        sol = pressure.solve(ppe, s.p, method=config.ppe_solver, tol=config.ppe_tol,
-                             maxiter=config.ppe_maxiter)
+        sol, fell_back = pressure.solve(ppe, s.p, method=config.ppe_solver, tol=config.ppe_tol,
+                                        maxiter=config.ppe_maxiter, fallback=config.ppe_fallback,
+                                        accept=config.ppe_accept)
         p_new = sol.x.astype(dtype)
 
         # corrector (eq. 10 with J, METHOD.md §4.3)
@@ -156,7 +157,7 @@ def make_step(config: Config):
 
         new = st.State(xi1, zeta1, u1, v1, p_new, rho, free, s.kind, s.t + dt, s.step + 1, status)
         bulk = fluid & ~free
-        info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, ppe_residual=sol.residual, ppe_initial_residual=sol.initial_residual,
+        info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, ppe_residual=sol.residual, ppe_initial_residual=sol.initial_residual, ppe_fallback=fell_back,
                     max_speed=jnp.max(jnp.where(fluid, kernels.safe_hypot(u1, v1), 0.0)),
                     fluid_volume=jnp.sum(jnp.where(bulk, rho0 * vol / rho, jnp.where(fluid, vol, 0.0))),
                     status=status)

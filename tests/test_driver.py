@@ -120,7 +120,7 @@ def test_cli_scenes_and_bad_parameter(capsys):
 
 
 def test_unconverged_ppe_stops_the_run(tmp_path):
-    scene = scenes.hydrostatic(ppe_maxiter=3, **ARGS)
+    scene = scenes.hydrostatic(ppe_maxiter=3, ppe_fallback=None, **ARGS)
     with pytest.raises(driver.SimulationError, match="pressure Poisson solve did not converge"):
         jaxsph.run(scene, T_END, tmp_path / "ppe.h5", chunk=CHUNK, progress=False)
     assert io.read_snapshot(tmp_path / "ppe.h5")["step"] == 0

@@ -113,3 +113,11 @@ def test_both_schemes_run(report):
 def test_bad_scene_parameters(kw, match):
     with pytest.raises(ValueError, match=match):
         scenes.hydrostatic(**kw)
+
+
+def test_ppe_fallback_rescues_a_stalled_solve():
+    """BiCGSTAB capped at 3 iterations cannot converge; the GMRES retry does, and says so."""
+    scene = scenes.hydrostatic(ppe_maxiter=3, **COARSE)
+    s, info = run_steps(scene, n=4, chunk=4)
+    assert int(s.status) == 0
+    assert info["ppe_fallback"].all() and np.all(info["ppe_residual"] <= scene.config.ppe_accept)
