@@ -170,3 +170,16 @@ def test_second_derivatives_api():
         op.second_derivatives(pts, phi, vol, -0.1)
     with pytest.raises(ValueError, match="values must have shape"):
         op.second_derivatives(pts, phi[:-1], vol, 0.12)
+
+
+def test_float32_accuracy_cost(report):
+    """float32 is available for speed; its cost on the quadratic test is measured here."""
+    x, y, vol = acc.jittered_lattice(24, 24, 1.0, 0.3, seed=0, volume_spread=0.3)
+    e32 = acc.model_errors(*(a.astype(np.float32) for a in (x, y, vol)), 1.0, acc.quadratic)
+    e64 = acc.model_errors(x, y, vol, 1.0, acc.quadratic)
+    # round-off of phi ~ 1e3 in float32 (eps 6e-8) amplified by 1/d0^2 and by cond(M) at the edges
+    assert e32["sph2"][0] < 1e-3 and e32["sph2"][1] < 0.1
+    assert e32["sph2"][0] > 100 * e64["sph2"][0]  # the cost is real, and float32 really ran
+    report(f"float32 cost, quadratic on 24x24 jittered lattice (|phi| <= 1.3e3): SPH(2) max error "
+           f"{e32['sph2'][0]:.2g} interior / {e32['sph2'][1]:.2g} truncated (float64: {e64['sph2'][0]:.2g} / "
+           f"{e64['sph2'][1]:.2g}); 2nd-order gradient {e32['gradient_2nd'][0]:.2g} / {e32['gradient_2nd'][1]:.2g}")
