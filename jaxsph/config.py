@@ -62,8 +62,8 @@ class Config:
     shifting_cap (x d0 per step).
     Time step: adaptive_dt with courant (|v| dt / d0 <= courant) and the viscous and force limits;
     dt_min a floor below which the run stops.
-    skin: Verlet skin of the neighbor list (x d0). dtype: "float64" or "float32" (the PPE is
-    solved in float64 either way).
+    skin: Verlet skin of the neighbor list (x d0). dtype: "float64" or "float32" (the PPE
+    matrix and right-hand side are built in the run's dtype and solved in float64 either way).
     """
 
     d0: float
@@ -92,6 +92,7 @@ class Config:
     shifting_cap: float = 0.1
     adaptive_dt: bool = False
     courant: float = 0.2
+    dt_min: float = 0.0
     skin: float = 0.3
     dtype: str = "float64"
 

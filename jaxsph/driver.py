@@ -32,11 +32,11 @@ class SimulationError(RuntimeError):
         self.status, self.state, self.path = status, state, path
 
 
-def _allocate(search, s, capacity=None, multiplier=1.0):
-    """A new list for state s with ``capacity`` neighbors per particle (default: jax-md's
-    estimate times ``multiplier``)."""
+def _allocate(search, s, capacity=None):
+    """A new list for state s with ``capacity`` slots per particle (default: jax-md's estimate,
+    which has its capacity_multiplier of spare room)."""
     nbrs = search.allocate(s.xi, s.zeta)
-    k = capacity if capacity is not None else int(math.ceil(nbrs.max_occupancy * multiplier))
+    k = nbrs.max_occupancy if capacity is None else capacity
     return with_capacity(search, s, nbrs, k) if k != nbrs.max_occupancy else nbrs
 
 
@@ -115,12 +115,13 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
         nbrs = _rebuild_jit(search, s, nbrs)
         (s1, nb1), info = simulate_jit(config, params, s, nbrs, chunk, jnp.asarray(t_end, s.t.dtype))
         status = int(s1.status)
-        if status & st.NEIGHBOR_OVERFLOW and not status & ~st.NEIGHBOR_OVERFLOW:
+        if status & st.NEIGHBOR_OVERFLOW:  # dropped pairs may have caused the other bits too
             reallocations += 1
             if reallocations > max_reallocations:
                 _fail(path, s, params, pending, nbrs, status)
-            nbrs = _allocate(search, s, multiplier=1.5)
+            nbrs = _allocate(search, s, capacity=int(math.ceil(1.5 * nbrs.max_occupancy)))
             continue
+        reallocations = 0
         info = jax.tree.map(np.asarray, info)
         act = info["active"] & (info["status"] == 0)
         for k in io.DIAGNOSTICS:

@@ -5,7 +5,8 @@ Layout: root attributes ``scene``, ``config`` (JSON of every parameter), ``jaxsp
 ``neighbor_capacity`` and datasets ``x``, ``y`` (physical), ``u``, ``v``, ``p``, ``rho``, ``kind``
 (0 = fluid), ``free_surface``, plus ``xi``, ``zeta`` (computational, for exact resume);
 ``/diagnostics`` with per-step ``t``, ``dt``, ``ppe_iterations``, ``ppe_residual``,
-``max_speed``, ``fluid_volume``, ``step``.
+``max_speed``, ``fluid_volume``, ``step``, ``ppe_initial_residual`` (of the warm start),
+``ppe_fallback`` (1 where the GMRES retry was used).
 
 Every write goes to a copy of the file that then atomically replaces it (os.replace), so the
 file on disk is always the last complete write.
@@ -23,7 +24,8 @@ import numpy as np
 from . import coordinates as co
 from .state import State
 
-DIAGNOSTICS = ("step", "t", "dt", "ppe_iterations", "ppe_residual", "max_speed", "fluid_volume")
+DIAGNOSTICS = ("step", "t", "dt", "ppe_iterations", "ppe_residual", "ppe_initial_residual", "ppe_fallback",
+               "max_speed", "fluid_volume")
 
 
 def _atomic(path: Path, fn, create=False):

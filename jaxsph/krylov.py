@@ -57,7 +57,10 @@ def _bicgstab(a, b, x0, m, tol, maxiter):
         omega_ = jnp.vdot(t, s) / jnp.vdot(t, t)
         x_ = jnp.where(early, x + alpha_ * phat, x + alpha_ * phat + omega_ * shat)
         r_ = jnp.where(early, s, s - omega_ * t)
-        k_ = jnp.where((omega_ == 0) | (alpha_ == 0) | (rho_ == 0), -k - 1, k + 1)
+        broke = (omega_ == 0) | (alpha_ == 0) | (rho_ == 0) | ~jnp.isfinite(omega_) | ~jnp.isfinite(alpha_)
+        x_ = jnp.where(broke, x, x_)  # keep the last finite iterate on a breakdown
+        r_ = jnp.where(broke, r, r_)
+        k_ = jnp.where(broke, -k - 1, k + 1)
         return x_, r_, rhat, alpha_, omega_, rho_, p_, q_, k_
 
     r0 = b - a(x0)

@@ -37,8 +37,9 @@ class Pairs(NamedTuple):
     """Per-pair geometry, each (N, K) except ``count`` (N,).
 
     idx: neighbor indices (padding = N); mask: real pairs; dx, dy: r_ij [length];
-    r: |r_ij| (1 on padding, never 0, so that divisions stay finite); w: W_ij [1/length^2];
-    gx, gy: grad_w_ij [1/length^3]; vol: V_j (0 on padding) [length^2]; count: neighbors per i.
+    r: |r_ij| (1 on padding and coincident pairs, never 0, so that divisions stay finite);
+    w: W_ij [1/length^2]; gx, gy: grad_w_ij [1/length^3]; vol: V_j (0 on padding) [length^2];
+    count: neighbors per i inside the kernel support 2h.
     """
 
     idx: jax.Array
@@ -80,10 +81,12 @@ def pairs(x, y, volume, idx, h) -> Pairs:
     r2 = dx * dx + dy * dy
     safe = mask & (r2 > 0)
     r = jnp.sqrt(jnp.where(safe, r2, 1.0))
-    w = jnp.where(mask, kernels.w(r, h), 0.0)
+    w = jnp.where(mask, kernels.w(jnp.where(safe, r, 0.0), h), 0.0)  # coincident pairs: W(0)
     f = jnp.where(mask, -kernels.dw_over_r(r, h), 0.0)
     vol = jnp.where(mask, volume[idx], 0.0)
-    return Pairs(idx, mask, dx, dy, r, w, f * dx, f * dy, vol, jnp.sum(mask, axis=1))
+    # neighbors inside the kernel support (the list also holds the skin's pairs, out to 2h + skin)
+    count = jnp.sum(mask & (r2 < (kernels.SUPPORT * h) ** 2), axis=1)
+    return Pairs(idx, mask, dx, dy, r, w, f * dx, f * dy, vol, count)
 
 
 # ----------------------------------------------------------------------------- 0th order
@@ -145,7 +148,8 @@ def _guarded_inverse(a, count, min_neighbors, max_cond):
     norm = jnp.where(norm2 > 0, jnp.sqrt(jnp.where(norm2 > 0, norm2, 1.0)), 0.0)  # NaN-free at 0
     det = jnp.linalg.det(a)
     # relative determinant: 1 for a scaled rotation, 0 for a singular matrix
-    rdet = jnp.abs(det) / jnp.maximum(norm / np.sqrt(n), 1e-300) ** n
+    scale = jnp.where(norm > 0, norm / np.sqrt(n), 1.0)
+    rdet = jnp.abs(det) / scale**n
     usable = (count >= min_neighbors) & (rdet > 1e-12) & jnp.isfinite(norm)
     a_safe = jnp.where(usable[:, None, None], a, eye)
     inv = jnp.linalg.inv(a_safe)

@@ -99,8 +99,9 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None
     res = go(method, jnp.where(unknown, p_guess, 0.0).astype(f64))
     used = jnp.zeros((), bool)
     if fallback is not None:
-        used = res.residual > accept
-        second = lambda r: go(fallback, r.x)._replace(iterations=r.iterations,
+        used = ~(res.residual <= accept)  # NaN residual (breakdown) included
+        start = jnp.where(jnp.isfinite(res.x), res.x, jnp.where(unknown, p_guess, 0.0).astype(f64))
+        second = lambda r: go(fallback, start)._replace(iterations=r.iterations,
                                                        initial_residual=r.initial_residual)
         res = jax.lax.cond(used, second, lambda r: r, res)
     return res._replace(x=jnp.where(unknown, res.x, ppe.known.astype(res.x.dtype))), used

@@ -17,8 +17,6 @@ Features a scene switches off in ``Config`` are not traced at all.
 """
 from __future__ import annotations
 
-from functools import partial
-
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -62,6 +60,7 @@ def make_step(config: Config):
         s, nbrs = carry
         nbrs = search.update(s.xi, s.zeta, nbrs)
         dtype = s.u.dtype
+        params = jax.tree.map(lambda a: jnp.asarray(a, dtype), params)  # float32 runs stay float32
         b = params.bathymetry
         rho0 = params.rho0
         rho0_ref = rho0 * lattice_ratio
@@ -85,8 +84,8 @@ def make_step(config: Config):
             y_phys = s.zeta
 
         # time step: fixed, or adaptive from Courant, viscous and force limits (METHOD.md §9)
-        speed = jnp.max(jnp.where(fluid, kernels.safe_hypot(s.u, s.v), 0.0))
         if config.adaptive_dt:
+            speed = jnp.max(jnp.where(fluid, kernels.safe_hypot(s.u, s.v), 0.0))
             dt = jnp.minimum(params.dt, config.courant * d0 / jnp.maximum(speed, 1e-30))
             dt = jnp.minimum(dt, 0.125 * d0 * d0 / jnp.maximum(params.nu, 1e-30))
             dt = jnp.minimum(dt, 0.25 * jnp.sqrt(h / jnp.maximum(params.gravity, 1e-30)))
@@ -101,7 +100,7 @@ def make_step(config: Config):
         vs = s.v + dt * (params.nu * lap(s.v)[:, 0] - params.gravity)
         us, vs = jnp.where(fluid, us, 0.0), jnp.where(fluid, vs, 0.0)
         gu, gv = grad1(us), grad1(vs)
-        div = co.physical_divergence(gu, gv, hp) if config.transform else gu[:, 0] + gv[:, 1]
+        div = co.physical_divergence(gu, gv, hp)  # hp = 0 when the transform is compiled out
 
         p_surf = None
         if config.surface_offset:
@@ -153,6 +152,7 @@ def make_step(config: Config):
         status |= jnp.where(jnp.any(pen), st.WALL_PENETRATION, 0)
         status |= jnp.where(jnp.any(search.outside(xi1, zeta1)), st.OUTSIDE_BOX, 0)
         status |= jnp.where(overflowed(nbrs), st.NEIGHBOR_OVERFLOW, 0)
+        status |= jnp.where(dt < config.dt_min, st.DT_TOO_SMALL, 0)
         status = status.astype(jnp.int32)
 
         new = st.State(xi1, zeta1, u1, v1, p_new, rho, free, s.kind, s.t + dt, s.step + 1, status)
@@ -171,8 +171,9 @@ def make_step(config: Config):
 def simulate(config: Config, params: Params, state: st.State, nbrs, n_steps: int, t_end=None):
     """Runs n_steps steps with lax.scan: the pure function gradients go through.
 
-    Steps after ``t_end`` (or after an error bit is set) leave the state unchanged, so a chunk of
-    fixed length can end a run exactly. Returns ((state, nbrs), info) with info arrays (n_steps,).
+    Steps that start at or after ``t_end`` (or after an error bit is set) leave the state
+    unchanged, so a chunk of fixed length ends a run at the first step reaching t_end (exactly
+    t_end when it is a multiple of a fixed dt). Returns ((state, nbrs), info) with info arrays (n_steps,).
     """
     step = make_step(config)
     t_end = jnp.inf if t_end is None else t_end

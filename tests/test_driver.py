@@ -92,16 +92,17 @@ def test_forced_overflow_reallocates_or_stops(tmp_path, monkeypatch):
     real = driver._allocate
     calls = []
 
-    def tight(search, s, capacity=None, multiplier=1.0):
-        calls.append(multiplier)
-        nb = real(search, s, capacity, multiplier)
-        if len(calls) == 1:  # first list far too small: every chunk overflows until re-allocated
+    def tight(search, s, capacity=None):
+        nb = real(search, s, capacity)
+        if not calls:  # first list far too small: every chunk overflows until re-allocated
             nb = driver.with_capacity(search, s, nb, nb.max_occupancy // 2)
+        calls.append(nb.max_occupancy)
         return nb
 
     monkeypatch.setattr(driver, "_allocate", tight)
     final = jaxsph.run(scene, 0.02, tmp_path / "ok.h5", chunk=CHUNK, progress=False)
-    assert int(final.status) == 0 and len(calls) == 2 and calls[1] > 1
+    # the list grows by 1.5x per overflow (from half the estimate: two re-allocations)
+    assert int(final.status) == 0 and calls[1] == -(-3 * calls[0] // 2) and len(calls) == 3
     calls.clear()
     with pytest.raises(driver.SimulationError, match="neighbor list overflowed"):
         jaxsph.run(scene, 0.02, tmp_path / "fail.h5", chunk=CHUNK, progress=False, max_reallocations=0)

@@ -109,6 +109,8 @@ def test_both_schemes_run(report):
     (dict(nu=-1.0), "Params.nu must be >= 0"),
     (dict(d0=0.3), "width = 50.0 must be a multiple of d0"),
     (dict(ppe_solver="lu"), "ppe_solver must be one of"),
+    (dict(transform=False), "a curved bed needs the transformation"),
+    (dict(h_over_d0=1.6), "reaches past the 3 wall layers"),
 ])
 def test_bad_scene_parameters(kw, match):
     with pytest.raises(ValueError, match=match):
@@ -121,3 +123,10 @@ def test_ppe_fallback_rescues_a_stalled_solve():
     s, info = run_steps(scene, n=4, chunk=4)
     assert int(s.status) == 0
     assert info["ppe_fallback"].all() and np.all(info["ppe_residual"] <= scene.config.ppe_accept)
+
+
+def test_float32_run_stays_float32():
+    scene = scenes.hydrostatic(dtype="float32", **COARSE)
+    s, info = run_steps(scene, n=4, chunk=4)
+    assert s.u.dtype == np.float32 and s.xi.dtype == np.float32 and s.t.dtype == np.float64
+    assert int(s.status) == 0
