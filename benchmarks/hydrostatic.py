@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np
 
-from common import RESULTS, machine, write
+from common import RESULTS, machine, timeit, write
 
 import jaxsph
 from jaxsph import io, plotting, scenes
@@ -139,14 +139,8 @@ def perf(args):
             return co.laplacian_stencil(sec, g1, b.dh(s.xi), b.d2h(s.xi)).coef, g1.coef
         return jax.jit(f)
 
-    def best(fn, *a, n=3):
-        jax.block_until_ready(fn(*a))
-        ts = []
-        for _ in range(n):
-            t0 = time.perf_counter()
-            jax.block_until_ready(fn(*a))
-            ts.append(time.perf_counter() - t0)
-        return min(ts)
+    def best(fn, *a):
+        return timeit(fn, *a, repeats=3)[1]
 
     rows = []
     variants = [(k, v, "float64") for k, v in VARIANTS.items()] + [("2nd-1st R=6", VARIANTS["2nd-1st R=6"], "float32")]

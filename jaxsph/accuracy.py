@@ -11,7 +11,6 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import operators as op
-from .neighbors import NeighborSearch
 
 H_OVER_D0 = 1.2  # METHOD.md §1 [REC]: h = 1.2 d0
 
@@ -30,11 +29,8 @@ def jittered_lattice(nx, ny, d0, jitter, seed=0, volume_spread=0.0, origin=(0.0,
 
 
 def lattice_neighbors(x, y, h):
-    """Allocates a Dense neighbor list (cutoff 2h) around the points."""
-    cut = 2.0 * h
-    search = NeighborSearch((float(x.min()) - cut, float(y.min()) - cut),
-                            (float(x.max()) + cut, float(y.max()) + cut), cut)
-    return search.allocate(jnp.asarray(x), jnp.asarray(y))
+    """Allocates a Dense neighbor list (cutoff 2h) around the points x, y (N,)."""
+    return op.cloud_neighbors(np.stack([np.asarray(x), np.asarray(y)], -1), h)[1]
 
 
 @jax.jit

@@ -25,7 +25,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import kernels
-from .neighbors import NeighborSearch, box_around, overflowed, pair_mask
+from .neighbors import NeighborSearch, box_around, pair_mask
 
 # Guard defaults (METHOD.md §2.3 "Safeguards"): a correction matrix is used only where the
 # particle has at least MIN_NEIGHBORS neighbors and the matrix is well conditioned.
@@ -171,6 +171,15 @@ class Corrected(NamedTuple):
     cond: jax.Array
 
 
+def outward_normal(p: Pairs):
+    """Unit outward normal -sum_j V_j grad_w_ij / |.| in the pairs' frame, (N,) x 2 (0 where the
+    sum vanishes, e.g. deep inside a lattice)."""
+    nx, ny = -jnp.sum(p.vol * p.gx, 1), -jnp.sum(p.vol * p.gy, 1)
+    nn = kernels.safe_hypot(nx, ny)
+    nn_safe = jnp.where(nn > 0, nn, 1.0)
+    return jnp.where(nn > 0, nx / nn_safe, 0.0), jnp.where(nn > 0, ny / nn_safe, 0.0)
+
+
 def correction_matrix(p: Pairs):
     """L_i = sum_j V_j grad_w_ij (x) r_ij, (N, 2, 2), L_ab = sum V (grad_w)_a (r)_b."""
     vg = jnp.stack([p.vol * p.gx, p.vol * p.gy], -1)
@@ -280,10 +289,7 @@ def cloud_neighbors(points, h, *, skin=0.0):
     cut = kernels.SUPPORT * float(h)
     lower, upper = box_around(points[:, 0], points[:, 1], cut + skin)
     search = NeighborSearch(lower, upper, cut, skin)
-    nbrs = search.allocate(points[:, 0], points[:, 1])
-    if bool(overflowed(nbrs)):  # cannot happen at allocation; kept as a hard guarantee
-        raise RuntimeError("neighbor list overflowed at allocation")
-    return search, nbrs
+    return search, search.allocate(points[:, 0], points[:, 1])
 
 
 def second_derivatives(points, values, volumes, h, model="sph2"):

@@ -27,7 +27,7 @@ import jax.numpy as jnp
 
 from . import krylov
 from .kernels import safe_hypot
-from .operators import Pairs, Stencil
+from .operators import Pairs, Stencil, outward_normal
 
 
 class PPE(NamedTuple):
@@ -48,9 +48,9 @@ def rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt):
 def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0):
     """p_s = rho0 g max(n_y, 0) d0 / 2 on free-surface particles (0 elsewhere).
 
-    n: physical outward normal, J applied to -sum_j V_j grad_w_ij (computational), normalised.
+    n: physical outward normal, J applied to the computational outward normal, normalised.
     """
-    nx, nz = -jnp.sum(pr.vol * pr.gx, 1), -jnp.sum(pr.vol * pr.gy, 1)
+    nx, nz = outward_normal(pr)
     nx_phys, ny_phys = nx - hp * nz, nz
     norm = safe_hypot(nx_phys, ny_phys)
     ny = jnp.where(norm > 0, ny_phys / jnp.where(norm > 0, norm, 1.0), 0.0)

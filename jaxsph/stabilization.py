@@ -8,7 +8,7 @@ from __future__ import annotations
 import jax.numpy as jnp
 
 from . import kernels
-from .operators import Pairs
+from .operators import Pairs, outward_normal
 
 
 def xsph(pr: Pairs, u, v, fluid, eps):
@@ -47,10 +47,7 @@ def shifting(pr: Pairs, fluid, free_surface, *, d0, h, coeff, cap, min_neighbors
     f = pr.vol * (1.0 + 0.2 * (pr.w / w0) ** 4)
     gcx, gcy = jnp.sum(f * pr.gx, 1), jnp.sum(f * pr.gy, 1)
     dx, dy = -coeff * h * h * gcx, -coeff * h * h * gcy
-    nx, ny = -jnp.sum(pr.vol * pr.gx, 1), -jnp.sum(pr.vol * pr.gy, 1)
-    nn = kernels.safe_hypot(nx, ny)
-    nn_safe = jnp.where(nn > 0, nn, 1.0)
-    nx, ny = jnp.where(nn > 0, nx / nn_safe, 0.0), jnp.where(nn > 0, ny / nn_safe, 0.0)
+    nx, ny = outward_normal(pr)
     near = free_surface | jnp.any(pr.mask & free_surface[pr.idx], 1)
     dot = dx * nx + dy * ny
     dx, dy = jnp.where(near, dx - dot * nx, dx), jnp.where(near, dy - dot * ny, dy)
