@@ -30,9 +30,13 @@ from jaxsph.scenes.hydrostatic import exact_pressure, pressure_errors
 OUT = RESULTS / "hydrostatic"
 
 
+def suffix(extra) -> str:
+    """File-name suffix of the extra scene parameters, e.g. "_dt0.001"."""
+    return "".join(f"_{k}{v}" for k, v in sorted((extra or {}).items()))
+
+
 def tag(scheme, rsin, d0, t_end, extra=None):
-    ext = "".join(f"_{k}{v}" for k, v in sorted((extra or {}).items()))
-    return f"{scheme}_R{rsin:g}_d{d0:g}_t{t_end:g}{ext}"
+    return f"{scheme}_R{rsin:g}_d{d0:g}_t{t_end:g}{suffix(extra)}"
 
 
 def one_run(scheme, rsin, d0, t_end, work: Path, extra: dict):
@@ -88,8 +92,7 @@ def batch(mode, args):
             rows.append(r)
             print(json.dumps({k: r[k] for k in ("scheme", "rsin", "stable", "l2", "l2_bottom_third", "steps",
                                                 "wall_s_this_session", "failed_because")}), flush=True)
-    write(f"hydrostatic_{mode}_d{args.d0:g}_t{args.t_end:g}" + "".join(f"_{k}{v}" for k, v in sorted(extra.items())),
-          {"rows": rows})
+    write(f"hydrostatic_{mode}_d{args.d0:g}_t{args.t_end:g}{suffix(extra)}", {"rows": rows})
     return rows
 
 
@@ -197,7 +200,7 @@ def main():
         args.rsin = [2.0, 6.0, 10.0] if args.mode == "validate" else [float(r) for r in range(2, 25, 2)]
     rows = batch(args.mode, args)
     extra = json.loads(args.extra) if args.extra else {}
-    prefix = f"hydrostatic_{args.mode}_d{args.d0:g}_t{args.t_end:g}" + "".join(f"_{k}{v}" for k, v in sorted(extra.items()))
+    prefix = f"hydrostatic_{args.mode}_d{args.d0:g}_t{args.t_end:g}{suffix(extra)}"
     if args.mode == "validate":
         figures(rows, prefix)
     else:

@@ -36,8 +36,7 @@ def study(scheme, d0, rsin, warmup, methods, tol):
     out = {"scheme": scheme, "d0": d0, "rsin": rsin, "unknowns": int(ppe.unknown.sum()), "methods": []}
     unknown = np.asarray(ppe.unknown)
     if unknown.sum() <= 4000:
-        mv = lambda x: jnp.where(ppe.unknown, ppe.matrix(jnp.where(ppe.unknown, x, 0.0))[:, 0], 0.0)
-        a = np.asarray(jax.jacfwd(mv)(jnp.zeros(unknown.size)))[np.ix_(unknown, unknown)]
+        a = np.asarray(jax.jacfwd(pressure.matvec(ppe))(jnp.zeros(unknown.size)))[np.ix_(unknown, unknown)]
         d = np.diag(a)
         out["asymmetry"] = float(np.linalg.norm(a - a.T) / np.linalg.norm(a))
         out["asymmetry_jacobi_scaled"] = float(np.linalg.norm(a / d[:, None] - (a / d[:, None]).T)

@@ -157,11 +157,12 @@ def transformed_operators(xi, zeta, vol, idx, h, bathymetry, phi):
     c = op.corrected_kernel_gradient(p)
     s = op.sph2(p, c)
     hp, hpp = bathymetry.dh(xi), bathymetry.d2h(xi)
-    g1 = op.first_order_gradient_stencil(p, c)(phi)
+    grad1 = op.first_order_gradient_stencil(p, c)
+    g1 = grad1(phi)
     g2 = s.gradient(phi)
     d2 = s.second(phi)
     es = op.espanol_revenga_stencil(p)(phi)
-    lap = co.laplacian_stencil(s.second, op.first_order_gradient_stencil(p, c), hp, hpp)
+    lap = co.laplacian_stencil(s.second, grad1, hp, hpp)
     return dict(grad1=co.physical_gradient(g1, hp), grad2=co.physical_gradient(g2, hp),
                 lap_sph2=co.physical_laplacian(d2, g2, hp, hpp),
                 lap_sph2_g1=co.physical_laplacian(d2, g1, hp, hpp),

@@ -77,6 +77,12 @@ def assemble(pr: Pairs, laplacian: Stencil, fluid, free_surface, y_phys, div_vst
     return PPE(matrix, jnp.where(unknown, rhs, 0.0), unknown, known)
 
 
+def matvec(ppe: PPE, dtype=None):
+    """x -> A x restricted to the unknowns (zero on eliminated entries), optionally in ``dtype``."""
+    a = ppe.matrix if dtype is None else Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(dtype))
+    return lambda x: jnp.where(ppe.unknown, a(jnp.where(ppe.unknown, x, 0.0))[:, 0], 0.0)
+
+
 def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None):
     """Solves the PPE in float64 (matrix-free, Jacobi-preconditioned, warm-started).
 
@@ -85,16 +91,11 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None
     from where the first stopped. Returns (SolveResult, used_fallback).
     """
     f64 = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
-    a = Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(f64))
     unknown = ppe.unknown
-    diag = a.diagonal()[:, 0]
+    diag = Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(f64)).diagonal()[:, 0]
     diag = jnp.where(unknown & (diag != 0), diag, 1.0)
-
-    def matvec(x):
-        return jnp.where(unknown, a(jnp.where(unknown, x, 0.0))[:, 0], 0.0)
-
     rhs = ppe.rhs.astype(f64)
-    go = lambda m, x0: krylov.solve(matvec, rhs, x0, method=m, precond=lambda r: r / diag, tol=tol,
+    go = lambda m, x0: krylov.solve(matvec(ppe, f64), rhs, x0, method=m, precond=lambda r: r / diag, tol=tol,
                                     maxiter=maxiter)
     res = go(method, jnp.where(unknown, p_guess, 0.0).astype(f64))
     used = jnp.zeros((), bool)

@@ -73,14 +73,13 @@ def hydrostatic(rsin=6.0, d0=0.5, scheme="2nd-1st", dt=None, alpha=1e-2, nu=9.8e
                          shifting=shifting, adaptive_dt=adaptive_dt, **config_overrides)
     column = depth - np.asarray(bed.h(np.asarray((np.arange(round(width / d0)) + 0.5) * d0)))
     n_col = np.maximum(np.round(column / d0), 1)
-    xi, zeta, kind = tank_particles(width, wall_top, d0, LAYERS,
-                                    lambda x, z: z < d0 * n_col[np.clip((x / d0).astype(int), 0, n_col.size - 1)])
+    column_of = lambda x: np.clip((x / d0).astype(int), 0, n_col.size - 1)
+    xi, zeta, kind = tank_particles(width, wall_top, d0, LAYERS, lambda x, z: z < d0 * n_col[column_of(x)])
     # stretch each column uniformly so that its n particles fill 0 < zeta < H - h(xi) exactly: a flat
     # physical surface (a d0-jagged one would start grid-scale gravity waves), spacing within
     # d0 / (2 n) of d0
     f = kind == FLUID
-    col = np.clip((xi / d0).astype(int), 0, n_col.size - 1)
-    zeta = np.where(f, zeta * (column / (d0 * n_col))[col], zeta)
+    zeta = np.where(f, zeta * (column / (d0 * n_col))[column_of(xi)], zeta)
     state = initial_state(xi, zeta, kind, dtype)
     args = dict(rsin=rsin, d0=d0, scheme=scheme, dt=dt, alpha=alpha, nu=nu, g=g, rho0=rho0, width=width,
                 depth=depth, t_end=t_end, output_interval=output_interval, dtype=dtype, ppe_solver=ppe_solver,
