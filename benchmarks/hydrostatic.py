@@ -92,7 +92,7 @@ def batch(mode, args):
             rows.append(r)
             print(json.dumps({k: r[k] for k in ("scheme", "rsin", "stable", "l2", "l2_bottom_third", "steps",
                                                 "wall_s_this_session", "failed_because")}), flush=True)
-    write(f"hydrostatic_{mode}_d{args.d0:g}_t{args.t_end:g}{suffix(extra)}", {"rows": rows})
+    write(f"hydrostatic_{mode}_d{args.d0:g}_t{args.t_end:g}{suffix(extra)}", {"rows": rows}, RESULTS)
     return rows
 
 
@@ -180,10 +180,11 @@ def perf(args):
                          peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024))
         print(rows[-1], flush=True)
     write(f"hydrostatic_perf_d{args.d0:g}", {"rows": rows, "steps": args.steps,
-                                             "note": "split: separately timed pieces of one step; rest = step - the others"})
+                                             "note": "split: separately timed pieces of one step; rest = step - the others"}, RESULTS)
 
 
 def main():
+    global RESULTS, OUT
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("mode", choices=("validate", "sweep", "perf"))
     ap.add_argument("--d0", type=float, default=0.5)
@@ -193,7 +194,9 @@ def main():
     ap.add_argument("--steps", type=int, default=50)
     ap.add_argument("--work", default="/tmp/jaxsph_hydrostatic_runs")
     ap.add_argument("--extra", default="", help="JSON of extra scene parameters")
+    ap.add_argument("--results", type=Path, default=RESULTS, help="where JSON and PNG go")
     args = ap.parse_args()
+    RESULTS, OUT = args.results, args.results / "hydrostatic"
     if args.mode == "perf":
         return perf(args)
     if args.rsin is None:

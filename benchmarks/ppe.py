@@ -63,9 +63,10 @@ def main():
     ap.add_argument("--warmup", type=int, default=200)
     ap.add_argument("--tol", type=float, default=1e-8)
     ap.add_argument("--methods", nargs="+", default=["bicgstab", "cg", "scipy_gmres", "scipy_bicgstab"])
+    ap.add_argument("--results", type=Path, default=None, help="where the JSON goes")
     args = ap.parse_args()
     rows = [study(sch, args.d0, args.rsin, args.warmup, args.methods, args.tol) for sch in ("2nd-1st", "0th-0th")]
-    print(write(f"ppe_d{args.d0:g}_R{args.rsin:g}", {"rows": rows, "tol": args.tol}))
+    print(write(f"ppe_d{args.d0:g}_R{args.rsin:g}", {"rows": rows, "tol": args.tol}, *([args.results] if args.results else [])))
 
 
 if __name__ == "__main__":

@@ -33,3 +33,18 @@ def test_operator_benchmark_smoke(tmp_path):
     assert {row["dtype"] for row in data["rows"]} == {"float32", "float64"}
     assert all(row["stencil_sph2"] > 0 for row in data["rows"])
     assert (tmp_path / "operators.png").exists()
+
+
+def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
+    run = lambda *a: subprocess.run([sys.executable, *map(str, a)], capture_output=True, text=True, timeout=600)
+    r = run(ROOT / "benchmarks" / "hydrostatic.py", "sweep", "--d0", "2.5", "--t-end", "0.005", "--rsin", "6",
+            "--schemes", "2nd-1st", "--work", tmp_path / "runs", "--results", tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    rows = json.loads((tmp_path / "hydrostatic_sweep_d2.5_t0.005.json").read_text())["rows"]
+    assert rows[0]["steps"] == 10 and rows[0]["stable"]
+    assert (tmp_path / "hydrostatic_sweep_d2.5_t0.005_stability.png").exists()
+    r = run(ROOT / "benchmarks" / "ppe.py", "--d0", "2.5", "--warmup", "2", "--methods", "bicgstab",
+            "--results", tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    ppe = json.loads((tmp_path / "ppe_d2.5_R6.json").read_text())["rows"]
+    assert all(m["residual"] < 1e-6 for row in ppe for m in row["methods"])
