@@ -62,6 +62,8 @@ class Config:
     shifting_cap (x d0 per step).
     Time step: adaptive_dt with courant (|v| dt / d0 <= courant) and the viscous and force limits;
     dt_min a floor below which the run stops.
+    gauges: ((name, x), ...) water-level gauges recorded every step (jaxsph.gauges: a column
+    integral of fluid volume under a 1D M4 kernel of smoothing length gauge_h d0 [x d0]).
     skin: Verlet skin of the neighbor list (x d0). dtype: "float64" or "float32" (the PPE
     matrix and right-hand side are built in the run's dtype and solved in float64 either way).
     """
@@ -93,6 +95,8 @@ class Config:
     adaptive_dt: bool = False
     courant: float = 0.2
     dt_min: float = 0.0
+    gauges: tuple[tuple[str, float], ...] = ()
+    gauge_h: float = 1.0
     skin: float = 0.3
     dtype: str = "float64"
 
@@ -114,6 +118,14 @@ class Config:
         for name in ("ppe_tol", "ppe_accept", "xsph_eps", "ds_distance", "ds_kappa", "shifting_coeff",
                      "shifting_cap", "courant", "max_cond"):
             _positive(name, getattr(self, name))
+        names = [g[0] for g in self.gauges]
+        if len(set(names)) != len(names) or not all(isinstance(n, str) and n for n in names):
+            raise ValueError(f"Config.gauges needs unique non-empty names, got {names!r}")
+        for name, x in self.gauges:
+            if not np.isfinite(x) or not self.box_lower[0] <= x <= self.box_upper[0]:
+                raise ValueError(f"Config.gauges: gauge {name!r} at x = {x!r} is outside the box "
+                                 f"{self.box_lower[0]} <= x <= {self.box_upper[0]}")
+        _positive("gauge_h", self.gauge_h)
         if self.skin < 0:
             raise ValueError(f"Config.skin must be >= 0, got {self.skin!r}")
         if self.ppe_maxiter < 1:

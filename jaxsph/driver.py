@@ -105,10 +105,11 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
     nbrs = _allocate(search, s, capacity)
     if path is not None and not resume:
         io.create(path, scene.name, {"parameters": scene.parameters, "config": dataclasses.asdict(config)},
-                  scene.units, __version__)
+                  scene.units, __version__, gauges=config.gauges)
         io.append(path, s, params.bathymetry, {}, nbrs.max_occupancy)
     next_out = (math.floor(float(s.t) / every + 1e-9) + 1) * every
-    pending = {k: [] for k in io.DIAGNOSTICS}
+    fields = io.DIAGNOSTICS + (("gauges",) if config.gauges else ())
+    pending = {k: [] for k in fields}
     wall0 = time.perf_counter()
     reallocations = 0
     while float(s.t) < t_end - 1e-12:
@@ -124,7 +125,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
         reallocations = 0
         info = jax.tree.map(np.asarray, info)
         act = info["active"] & (info["status"] == 0)
-        for k in io.DIAGNOSTICS:
+        for k in fields:
             pending[k].append(np.arange(int(s.step) + 1, int(s.step) + chunk + 1)[act] if k == "step"
                               else info[k][act])
         if status:
@@ -135,7 +136,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
             if path is not None:
                 io.append(path, s, params.bathymetry, {k: np.concatenate(v) for k, v in pending.items()},
                           nbrs.max_occupancy)
-            pending = {k: [] for k in io.DIAGNOSTICS}
+            pending = {k: [] for k in fields}
             while next_out <= float(s.t) + 1e-9:
                 next_out += every
             if progress:

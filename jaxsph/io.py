@@ -6,7 +6,9 @@ Layout: root attributes ``scene``, ``config`` (JSON of every parameter), ``jaxsp
 (0 = fluid), ``free_surface``, plus ``xi``, ``zeta`` (computational, for exact resume);
 ``/diagnostics`` with per-step ``t``, ``dt``, ``ppe_iterations``, ``ppe_residual``,
 ``max_speed``, ``fluid_volume``, ``step``, ``ppe_initial_residual`` (of the warm start),
-``ppe_fallback`` (1 where the GMRES retry was used).
+``ppe_fallback`` (1 where the GMRES retry was used); ``/gauges/<name>`` (one per configured
+gauge) with per-step ``t``, ``level`` (free-surface elevation y) and ``depth`` (above the bed),
+attribute ``x``.
 
 Every write goes to a copy of the file that then atomically replaces it (os.replace), so the
 file on disk is always the last complete write.
@@ -39,8 +41,8 @@ def _atomic(path: Path, fn, create=False):
     os.replace(tmp, path)
 
 
-def create(path, scene_name: str, config: dict, units: str, version: str):
-    """Creates (or truncates) an output file with its root attributes."""
+def create(path, scene_name: str, config: dict, units: str, version: str, gauges=()):
+    """Creates (or truncates) an output file with its root attributes; gauges ((name, x), ...)."""
     path = Path(path)
 
     def init(f):
@@ -52,23 +54,46 @@ def create(path, scene_name: str, config: dict, units: str, version: str):
         g = f.create_group("diagnostics")
         for k in DIAGNOSTICS:
             g.create_dataset(k, data=np.zeros(0), maxshape=(None,))
+        gg = f.create_group("gauges")
+        for name, x in gauges:
+            one = gg.create_group(name)
+            one.attrs["x"] = float(x)
+            one.attrs["order"] = len(gg) - 1
+            for k in GAUGE_FIELDS:
+                one.create_dataset(k, data=np.zeros(0), maxshape=(None,))
 
     _atomic(path, init, create=True)
 
 
+GAUGE_FIELDS = ("t", "level", "depth")
+
+
+def _extend(ds, new):
+    new = np.asarray(new, float).ravel()
+    n = ds.shape[0]
+    ds.resize((n + new.size,))
+    ds[n:] = new
+
+
 def append(path, state: State | None, bathymetry, diagnostics: dict[str, np.ndarray],
            neighbor_capacity: int | None = None):
-    """Appends diagnostics rows and (optionally) one snapshot, atomically."""
+    """Appends diagnostics rows and (optionally) one snapshot, atomically. ``diagnostics`` may
+    hold ``gauges``: per-step depths (steps, G) in the order of the file's gauges."""
     path = Path(path)
 
     def write(f):
         g = f["diagnostics"]
         for k in DIAGNOSTICS:
-            new = np.asarray(diagnostics.get(k, np.zeros(0)), float)
-            ds = g[k]
-            n = ds.shape[0]
-            ds.resize((n + new.size,))
-            ds[n:] = new
+            _extend(g[k], diagnostics.get(k, np.zeros(0)))
+        depths = diagnostics.get("gauges")
+        if depths is not None and len(depths):
+            t = np.asarray(diagnostics["t"], float)
+            for i, name in enumerate(_gauge_names(f)):
+                one = f["gauges"][name]
+                d = np.asarray(depths)[:, i]
+                _extend(one["t"], t)
+                _extend(one["depth"], d)
+                _extend(one["level"], d + np.asarray(bathymetry.h(np.full(1, one.attrs["x"])))[0])
         if state is not None:
             s = {k: np.asarray(v) for k, v in state._asdict().items()}
             x, y = (np.asarray(a) for a in co.to_physical(state.xi, state.zeta, bathymetry))
@@ -83,6 +108,19 @@ def append(path, state: State | None, bathymetry, diagnostics: dict[str, np.ndar
                 grp.create_dataset(k, data=v)
 
     _atomic(path, write)
+
+
+def _gauge_names(f) -> list[str]:
+    if "gauges" not in f:
+        return []
+    return sorted(f["gauges"].keys(), key=lambda n: f["gauges"][n].attrs["order"])
+
+
+def read_gauges(path) -> dict[str, dict]:
+    """{name: {"x": x, "t": (n,), "level": (n,), "depth": (n,)}} of an output file."""
+    with h5py.File(path, "r") as f:
+        return {n: dict(x=float(f["gauges"][n].attrs["x"]), **{k: f["gauges"][n][k][()] for k in GAUGE_FIELDS})
+                for n in _gauge_names(f)}
 
 
 def snapshot_names(path) -> list[str]:
@@ -118,6 +156,14 @@ def truncate_diagnostics(path, last_step: int):
             data = g[k][()][keep]
             g[k].resize((data.size,))
             g[k][:] = data
+        t_last = g["t"][()][-1] if keep.any() else -np.inf
+        for name in _gauge_names(f):
+            one = f["gauges"][name]
+            keep_g = one["t"][()] <= t_last + 1e-12
+            for k in GAUGE_FIELDS:
+                data = one[k][()][keep_g]
+                one[k].resize((data.size,))
+                one[k][:] = data
 
     _atomic(Path(path), cut)
 

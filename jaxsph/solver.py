@@ -25,7 +25,7 @@ from jax import lax
 from . import coordinates as co
 from . import kernels
 from . import operators as op
-from . import pressure, stabilization
+from . import gauges, pressure, stabilization
 from . import state as st
 from .config import Config, Params
 from .neighbors import NeighborSearch, overflowed
@@ -159,8 +159,11 @@ def make_step(config: Config):
         bulk = fluid & ~free
         info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, ppe_residual=sol.residual, ppe_initial_residual=sol.initial_residual, ppe_fallback=fell_back,
                     max_speed=jnp.max(jnp.where(fluid, kernels.safe_hypot(u1, v1), 0.0)),
+                    free_surface_count=jnp.sum(free.astype(jnp.int32)),
                     fluid_volume=jnp.sum(jnp.where(bulk, rho0 * vol / rho, jnp.where(fluid, vol, 0.0))),
                     status=status)
+        if config.gauges:  # water depth above the bed at each gauge, (G,)
+            info["gauges"] = gauges.depth(new, [x for _, x in config.gauges], d0, config.gauge_h * d0)
         if capture:
             info["ppe"] = ppe
         return (new, nbrs), info
@@ -168,24 +171,49 @@ def make_step(config: Config):
     return step
 
 
-def simulate(config: Config, params: Params, state: st.State, nbrs, n_steps: int, t_end=None):
+def simulate(config: Config, params: Params, state: st.State, nbrs, n_steps: int, t_end=None,
+             checkpoint=None):
     """Runs n_steps steps with lax.scan: the pure function gradients go through.
 
     Steps that start at or after ``t_end`` (or after an error bit is set) leave the state
     unchanged, so a chunk of fixed length ends a run at the first step reaching t_end (exactly
-    t_end when it is a multiple of a fixed dt). Returns ((state, nbrs), info) with info arrays (n_steps,).
+    t_end when it is a multiple of a fixed dt). Returns ((state, nbrs), info) with info arrays
+    (n_steps, ...).
+
+    checkpoint (static) sets what reverse mode stores: None keeps every step's intermediates
+    (fastest for short runs, memory ~ n_steps x one step); "step" stores only each step's state
+    and recomputes the step (memory ~ n_steps x one state); an int k (or "sqrt": k = ceil(sqrt
+    n_steps)) nests two scans, n_steps / k stored chunk states and k recomputed inside the chunk
+    being differentiated (memory ~ (n_steps / k + k) x one state, one extra forward pass).
+    The neighbor list, free-surface flags and guard choices are discrete: they are held as the
+    forward pass computed them and not differentiated.
     """
     step = make_step(config)
     t_end = jnp.inf if t_end is None else t_end
 
-    def body(carry, _):
+    def body(carry, i):
         new, info = step(carry, params)
         s = carry[0]
-        go = (s.t < t_end - 1e-12) & (s.status == 0)
+        go = (s.t < t_end - 1e-12) & (s.status == 0) & (i < n_steps)
         out = jax.tree.map(lambda a, b: jnp.where(go, a, b), new, carry)
         return out, dict(info, active=go)
 
-    return lax.scan(body, (state, nbrs), None, length=n_steps)
+    if checkpoint is None:
+        return lax.scan(body, (state, nbrs), jnp.arange(n_steps))
+    stepper = jax.checkpoint(body)
+    if checkpoint == "step":
+        return lax.scan(stepper, (state, nbrs), jnp.arange(n_steps))
+    k = int(np.ceil(np.sqrt(n_steps))) if checkpoint == "sqrt" else int(checkpoint)
+    if k < 1:
+        raise ValueError(f"checkpoint must be None, 'step', 'sqrt' or an int >= 1, got {checkpoint!r}")
+    outer = -(-n_steps // k)
+
+    @jax.checkpoint
+    def chunk(carry, c):
+        return lax.scan(stepper, carry, c * k + jnp.arange(k))
+
+    carry, info = lax.scan(chunk, (state, nbrs), jnp.arange(outer))
+    return carry, jax.tree.map(lambda a: a.reshape((outer * k,) + a.shape[2:])[:n_steps], info)
 
 
-simulate_jit = jax.jit(simulate, static_argnums=(0, 4))
+simulate_jit = jax.jit(simulate, static_argnums=(0, 4, 6))

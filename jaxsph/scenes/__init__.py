@@ -24,11 +24,33 @@ class Scene(NamedTuple):
     units: str
     t_end: float
     output_interval: float
+    state_for: Callable | None = None
 
 
+from .dambreak import cadam_bump, dambreak_sill  # noqa: E402
 from .hydrostatic import hydrostatic  # noqa: E402
+from .sloshing import sloshing  # noqa: E402
 
-SCENES: dict[str, Callable[..., Scene]] = {"hydrostatic": hydrostatic}
+SCENES: dict[str, Callable[..., Scene]] = {"hydrostatic": hydrostatic, "sloshing": sloshing,
+                                           "dambreak_sill": dambreak_sill, "cadam_bump": cadam_bump}
+
+
+def cadam_data() -> dict[str, dict]:
+    """The CADAM bump test's measured depths: {gauge: {"x": [m], "t": (n,) [s], "depth": (n,) [m]}},
+    sorted in time (jaxsph/data/cadam_bump/README.md gives the provenance)."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from .dambreak import CADAM_GAUGES
+
+    root = Path(__file__).resolve().parent.parent / "data" / "cadam_bump"
+    out = {}
+    for name, x in CADAM_GAUGES:
+        t, d = np.loadtxt(root / f"{name}_Experimental.csv", delimiter=",", skiprows=1, unpack=True)
+        order = np.argsort(t, kind="stable")
+        out[name] = {"x": x, "t": t[order], "depth": d[order]}
+    return out
 
 
 def parameter_table(builder) -> list[tuple[str, Any, str]]:

@@ -7,9 +7,8 @@ import numpy as np
 
 from .. import bathymetry as bm
 from ..config import SCHEMES, Params, check_params
-from ..state import FLUID
 from . import Scene
-from .tank import check_multiple, check_positive, initial_state, tank_config, tank_particles
+from .tank import check_multiple, check_positive, column_particles, state_over, tank_config
 
 PARAMETERS = (
     ("rsin", 6.0, "bottom amplitude R [cm]: bed y = -R sin(2 pi x / 50 cm) (eq. 29)"),
@@ -71,22 +70,15 @@ def hydrostatic(rsin=6.0, d0=0.5, scheme="2nd-1st", dt=None, alpha=1e-2, nu=9.8e
     config = tank_config(width, wall_top, d0, LAYERS, scheme=scheme, transform=(rsin != 0) if transform is None else bool(transform), dtype=dtype,
                          ppe_solver=ppe_solver, xsph=xsph, dynamic_stabilizer=dynamic_stabilizer,
                          shifting=shifting, adaptive_dt=adaptive_dt, **config_overrides)
-    column = depth - np.asarray(bed.h(np.asarray((np.arange(round(width / d0)) + 0.5) * d0)))
-    n_col = np.maximum(np.round(column / d0), 1)
-    column_of = lambda x: np.clip((x / d0).astype(int), 0, n_col.size - 1)
-    xi, zeta, kind = tank_particles(width, wall_top, d0, LAYERS, lambda x, z: z < d0 * n_col[column_of(x)])
-    # stretch each column uniformly so that its n particles fill 0 < zeta < H - h(xi) exactly: a flat
-    # physical surface (a d0-jagged one would start grid-scale gravity waves), spacing within
-    # d0 / (2 n) of d0
-    f = kind == FLUID
-    zeta = np.where(f, zeta * (column / (d0 * n_col))[column_of(xi)], zeta)
-    state = initial_state(xi, zeta, kind, dtype)
+    surface = lambda x: depth + 0.0 * x
+    xi, zeta, kind = column_particles(width, wall_top, d0, LAYERS, surface, bed)
+    state, state_for = state_over(xi, zeta, kind, surface, bed, dtype)
     args = dict(rsin=rsin, d0=d0, scheme=scheme, dt=dt, alpha=alpha, nu=nu, g=g, rho0=rho0, width=width,
                 depth=depth, t_end=t_end, output_interval=output_interval, dtype=dtype, ppe_solver=ppe_solver,
                 xsph=xsph, dynamic_stabilizer=dynamic_stabilizer, shifting=shifting, adaptive_dt=adaptive_dt,
                 transform=transform, **config_overrides)
     return Scene("hydrostatic", config, params, state, args, "cm, g, s (pressure in g/(cm s^2) = 0.1 Pa)",
-                 t_end, output_interval)
+                 t_end, output_interval, state_for)
 
 
 hydrostatic.PARAMETERS = PARAMETERS

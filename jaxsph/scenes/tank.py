@@ -36,9 +36,58 @@ def tank_particles(width, wall_top, d0, layers, fluid_mask_fn):
     return xi[keep], zeta[keep], kind.astype(np.int32)
 
 
-def tank_config(width, wall_top, d0, layers, **kw) -> Config:
+def column_particles(width, wall_top, d0, layers, surface_fn, bathymetry, stretch=True):
+    """A closed tank whose lattice columns are filled up to a physical surface.
+
+    Column c (centre xi_c) holds n_c = round(depth_c / d0) fluid particles, depth_c =
+    surface_fn(xi_c) - h(xi_c) (a column with depth below d0 / 2 stays dry). With ``stretch``
+    they are spaced uniformly to fill 0 < zeta < depth_c exactly: the initial physical surface is
+    surface_fn, not a d0-jagged one (which would start grid-scale waves), spacing within
+    d0 / (2 n_c) of d0. Without it they stay on the lattice: every particle holds exactly its
+    volume d0^2 at rest density, and the column is n_c d0 deep.
+
+    Args: surface_fn(x) -> surface elevation y [length] (NumPy, vectorized); bathymetry h(x).
+    Returns (xi, zeta, kind) NumPy arrays.
+    """
+    xc = (np.arange(round(width / d0)) + 0.5) * d0
+    depth = np.asarray(surface_fn(xc), float) - np.asarray(bathymetry.h(jnp.asarray(xc)))
+    n_col = np.maximum(np.round(depth / d0), 0)
+    column_of = lambda x: np.clip((x / d0).astype(int), 0, n_col.size - 1)
+    xi, zeta, kind = tank_particles(width, wall_top, d0, layers, lambda x, z: z < d0 * n_col[column_of(x)])
+    if not stretch:
+        return xi, zeta, kind
+    f = kind == FLUID
+    scale = np.where(n_col > 0, depth / (d0 * np.maximum(n_col, 1)), 1.0)
+    zeta = np.where(f, zeta * scale[column_of(xi)], zeta)
+    return xi, zeta, kind
+
+
+def state_over(xi, zeta, kind, surface_fn, bathymetry, dtype):
+    """The initial state and ``state_for(bathymetry)`` for stretched columns under a surface.
+
+    Each fluid particle keeps its fraction zeta / depth of its column, depth = surface(xi) - h(xi),
+    so ``state_for(b)`` rebuilds the same particles over another bed b with the physical surface
+    unchanged: a differentiable function of b (surface_fn must be jnp-traceable).
+    """
+    fluid = kind == FLUID
+    depth0 = np.asarray(surface_fn(jnp.asarray(xi))) - np.asarray(bathymetry.h(jnp.asarray(xi)))
+    frac = jnp.asarray(np.where(fluid, zeta / np.where(fluid, depth0, 1.0), 0.0), dtype)
+    base = initial_state(xi, zeta, kind, dtype)
+    xi_j, fluid_j = base.xi, jnp.asarray(fluid)
+
+    def state_for(b):
+        depth = surface_fn(xi_j) - b.h(xi_j)
+        return base._replace(zeta=jnp.where(fluid_j, frac * depth, base.zeta).astype(dtype))
+
+    return base, state_for
+
+
+def tank_config(width, wall_top, d0, layers, headroom=None, **kw) -> Config:
+    """Config of a closed tank; the search box reaches ``headroom`` above the wall tops
+    (default 4 (layers + 2) d0): a particle thrown higher stops the run."""
     margin = (layers + 2) * d0
-    return Config(d0=d0, box_lower=(-margin, -margin), box_upper=(width + margin, wall_top + 4 * margin),
+    headroom = 4 * margin if headroom is None else headroom
+    return Config(d0=d0, box_lower=(-margin, -margin), box_upper=(width + margin, wall_top + headroom),
                   walls=(0.0, width, 0.0), **kw)
 
 

@@ -1,0 +1,112 @@
+"""CADAM dam break over a triangular bump: water depth at G4, G10, G13, G20 against the
+measured records (jaxsph/data/cadam_bump, digitized; provenance in its README).
+
+  python benchmarks/cadam.py run --d0 0.075 --scheme 2nd-1st [--t-end 40] [--work DIR]
+  python benchmarks/cadam.py report [--work DIR]      # JSON + PNG under benchmarks/results
+
+Runs are resumable (HDF5 in --work, resumed when present; wall time accumulated in a sidecar
+JSON). Nothing here is fitted to the data: the scene's parameters are the experiment's geometry
+and the Table 3 rules.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import jaxsph  # noqa: E402
+from common import RESULTS, write  # noqa: E402
+from jaxsph import io, scenes  # noqa: E402
+from jaxsph.scenes.dambreak import compare_gauge  # noqa: E402
+
+
+def tag(scheme, d0, extra):
+    return f"cadam_{scheme}_d{d0:g}" + "".join(f"_{k}{v}" for k, v in sorted(extra.items()))
+
+
+def run(args):
+    work = Path(args.work)
+    work.mkdir(parents=True, exist_ok=True)
+    extra = json.loads(args.extra) if args.extra else {}
+    scene = scenes.cadam_bump(d0=args.d0, scheme=args.scheme, **extra)
+    name = tag(args.scheme, args.d0, extra)
+    h5, side = work / f"{name}.h5", work / f"{name}.json"
+    meta = json.loads(side.read_text()) if side.exists() else {"wall_s": 0.0}
+    resume = h5.exists() and len(io.snapshot_names(h5)) > 1
+    meta.update(scheme=args.scheme, d0=args.d0, extra=extra, particles=int(scene.state.xi.size),
+                fluid=int((np.asarray(scene.state.kind) == 0).sum()), dt=scene.params.dt,
+                adaptive_dt=scene.config.adaptive_dt, t_end=args.t_end)
+    t0 = time.perf_counter()
+    try:
+        jaxsph.run(scene, args.t_end, h5, resume=resume, chunk=200)
+        meta["diagnosis"] = "ok"
+    except jaxsph.SimulationError as e:
+        meta["diagnosis"] = str(e)
+    meta["wall_s"] += time.perf_counter() - t0
+    side.write_text(json.dumps(meta, indent=2))
+
+
+def report(args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    work, out = Path(args.work), Path(args.results)
+    data = scenes.cadam_data()
+    rows = []
+    for side in sorted(work.glob("cadam_*.json")):
+        meta = json.loads(side.read_text())
+        h5 = side.with_suffix(".h5")
+        if not h5.exists():
+            continue
+        g = io.read_gauges(h5)
+        d = io.read_diagnostics(h5)
+        h0 = 0.75
+        meta.update(t_reached=float(d["t"][-1]) if d["t"].size else 0.0, steps=int(d["step"][-1]) if d["step"].size else 0,
+                    ppe_iterations_mean=float(d["ppe_iterations"].mean()) if d["step"].size else None,
+                    volume_drift=float(d["fluid_volume"][-1] / d["fluid_volume"][0] - 1) if d["step"].size else None,
+                    gauges={n: compare_gauge(g[n]["t"], g[n]["depth"], data[n]["t"], data[n]["depth"], h0)
+                            for n in data if n in g})
+        meta["name"] = side.stem
+        rows.append((meta, g))
+    fig, axes = plt.subplots(len(data), 1, figsize=(8, 2.4 * len(data)), sharex=True)
+    for ax, (n, ref) in zip(axes, data.items()):
+        ax.plot(ref["t"], ref["depth"], "k.", ms=3, label="experiment (CADAM, digitized)")
+        for meta, g in rows:
+            if n in g:
+                ax.plot(g[n]["t"], g[n]["depth"], lw=1, label=f"{meta['scheme']} d0 = {meta['d0']:g} m")
+        ax.set_ylabel(f"{n} depth [m]")
+        ax.text(0.01, 0.85, f"{n}: x = {ref['x']} m", transform=ax.transAxes)
+    axes[0].legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    out.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out / "cadam_gauges.png", dpi=120)
+    path = write("cadam", {"runs": [m for m, _ in rows]}, out)
+    for meta, _ in rows:
+        print(meta["name"], f"t {meta['t_reached']:.2f} s", f"wall {meta['wall_s']:.0f} s",
+              {n: (round(v["nrmse"], 4), round(v["arrival_error"], 3)) for n, v in meta["gauges"].items()})
+    print(path)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("mode", choices=("run", "report"))
+    ap.add_argument("--d0", type=float, default=0.075)
+    ap.add_argument("--scheme", default="2nd-1st")
+    ap.add_argument("--t-end", type=float, default=40.0)
+    ap.add_argument("--extra", default="", help="JSON of extra scene parameters")
+    ap.add_argument("--work", default="/work/jaxsph_runs/cadam")
+    ap.add_argument("--results", type=Path, default=RESULTS)
+    args = ap.parse_args()
+    run(args) if args.mode == "run" else report(args)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,180 @@
+"""Dam breaks over a triangular bottom sill (paper §5.2, METHOD.md §10.2) and the CADAM bump test.
+
+Both are closed flumes: a reservoir of depth H0 behind a gate removed at t = 0, a dry bed beyond
+it, a triangular sill (``bathymetry.TriangularSill``, kinks rounded to C^2) and a pool of still
+water downstream. The coordinate transformation is exact wherever h = 0 (J = I, c_trans = the
+plain Laplacian), so one transformed operator set covers the whole flume.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import bathymetry as bm
+from ..config import SCHEMES, Params, check_params
+from . import Scene
+from .tank import check_positive, column_particles, initial_state, tank_config
+
+LAYERS = 3
+
+_COMMON = (
+    ("scheme", "2nd-1st", f"operator set of Table 1, one of {SCHEMES}"),
+    ("rounding", None, "half-width of the C^2 rounding of the sill's kinks [length]; default 4 d0"),
+    ("dtype", "float64", "float64 or float32 (PPE in float64 either way)"),
+    ("ppe_solver", "bicgstab", "PPE Krylov method (jaxsph.krylov.METHODS)"),
+    ("adaptive_dt", False, "adaptive time step (dt is then its upper bound)"),
+    ("xsph", True, "XSPH on free-surface particles"),
+    ("dynamic_stabilizer", True, "dynamic stabilizer"),
+    ("shifting", True, "optimized particle shifting"),
+)
+
+SILL_PARAMETERS = (
+    ("d0", 0.4, "particle spacing [cm] (Table 3: 0.4 and 0.2)"),
+    ("dt", None, "time step [s]; default 1e-4 s * d0 / 0.4 cm (Table 3)"),
+    ("alpha", None, "PPE relaxation coefficient; default 50 dt (Table 3, METHOD.md item 10)"),
+    ("nu", 9.8e-3, "kinematic viscosity [cm^2/s]"),
+    ("g", 980.0, "gravity [cm/s^2]"),
+    ("rho0", 1.0, "density [g/cm^3]"),
+    ("length", 560.0, "flume length [cm], closed at both ends"),
+    ("gate", 239.0, "gate position [cm]; reservoir 0 < x < gate"),
+    ("h0", 11.1, "reservoir depth H0 [cm]"),
+    ("sill", (400.0, 445.0, 490.0), "sill start, crest and end [cm]"),
+    ("sill_height", 6.5, "sill height [cm]"),
+    ("pool_level", 2.5, "still-water level of the downstream pool [cm]"),
+    ("pool_from", 490.0, "pool upstream edge [cm] (water wherever the bed is below pool_level)"),
+    ("t_end", 45.0, "default end time [s]"),
+    ("output_interval", 0.1, "snapshot interval [s]"),
+) + _COMMON
+SILL_GAUGES = (("G1", 393.5), ("G2", 492.5), ("G3", 557.5))
+
+CADAM_PARAMETERS = (
+    ("d0", 0.05, "particle spacing [m]"),
+    ("dt", None, "time step [s]; default 0.1 d0 / (2 sqrt(g H0)) (Courant 0.1 at the front celerity)"),
+    ("alpha", None, "PPE relaxation coefficient; default 50 dt (the Table 3 rule)"),
+    ("nu", 1e-6, "kinematic viscosity [m^2/s]"),
+    ("g", 9.81, "gravity [m/s^2]"),
+    ("rho0", 1000.0, "density [kg/m^3]"),
+    ("length", 38.0, "flume length [m], closed at both ends"),
+    ("gate", 15.5, "gate position [m]; reservoir 0 < x < gate"),
+    ("h0", 0.75, "reservoir depth H0 [m]"),
+    ("sill", (25.5, 28.5, 31.5), "bump toe, crest and lee toe [m]"),
+    ("sill_height", 0.4, "bump height [m]"),
+    ("pool_level", 0.15, "still-water level of the downstream pool [m]"),
+    ("pool_from", 28.5, "pool upstream edge [m] (water wherever the bed is below pool_level)"),
+    ("t_end", 40.0, "default end time [s]"),
+    ("output_interval", 0.5, "snapshot interval [s]"),
+) + _COMMON
+# Gn stands n metres downstream of the gate (../shared/data/README.md)
+CADAM_GAUGES = (("G4", 19.5), ("G10", 25.5), ("G13", 28.5), ("G20", 35.5))
+
+
+def _flume(name, units, gauges, *, d0, dt, alpha, nu, g, rho0, length, gate, h0, sill, sill_height,
+           pool_level, pool_from, t_end, output_interval, scheme, rounding, dtype, ppe_solver,
+           adaptive_dt, xsph, dynamic_stabilizer, shifting, default_dt, **config_overrides) -> Scene:
+    args = {k: v for k, v in locals().items() if k not in ("name", "units", "gauges", "default_dt",
+                                                            "config_overrides")}
+    args.update(config_overrides)
+    for k in ("d0", "length", "gate", "h0", "sill_height", "nu", "g", "rho0", "t_end", "output_interval"):
+        if k != "nu":
+            check_positive(k, args[k])
+    if scheme not in SCHEMES:
+        raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
+    x0, xc, x1 = (float(v) for v in sill)
+    if not 0 < gate < x0 < xc < x1 < length:
+        raise ValueError(f"need 0 < gate < sill start < crest < end < length, got gate = {gate}, "
+                         f"sill = {tuple(sill)}, length = {length}")
+    if not 0 <= pool_level < h0:
+        raise ValueError(f"pool_level must be in [0, h0 = {h0}), got {pool_level!r}")
+    if length / d0 < 8 or h0 / d0 < 2:
+        raise ValueError(f"d0 = {d0} is too coarse: need length >= 8 d0 and h0 >= 2 d0")
+    width = math.floor(length / d0 + 1e-9) * d0  # the flume as a whole number of lattice columns
+    rounding = 4 * d0 if rounding is None else float(rounding)
+    check_positive("rounding", rounding)
+    half_flank = 0.5 * min(xc - x0, x1 - xc)
+    if rounding > half_flank:
+        raise ValueError(f"rounding = {rounding} must be <= {half_flank} (half the shorter flank)")
+    bed = bm.TriangularSill(x0, xc, x1, float(sill_height), rounding)
+    dt = default_dt(d0) if dt is None else dt
+    alpha = 50.0 * dt if alpha is None else alpha
+    params = Params(bathymetry=bed, nu=nu, alpha=alpha, gravity=g, rho0=rho0, dt=dt)
+    check_params(params)
+    wall_top = 2.0 * h0 + LAYERS * d0
+    config = tank_config(width, wall_top, d0, LAYERS, headroom=2.0 * h0, scheme=scheme, transform=True,
+                         dtype=dtype, ppe_solver=ppe_solver, xsph=xsph, dynamic_stabilizer=dynamic_stabilizer,
+                         shifting=shifting, adaptive_dt=adaptive_dt,
+                         gauges=tuple((n, float(x)) for n, x in gauges if x < width), **config_overrides)
+    surface = lambda x: np.where(x < gate, h0, np.where(x > pool_from, pool_level, -np.inf))
+    # unstretched: a column holds n d0 of water with n = round(depth / d0); a stretched column
+    # would start compressed and expand to n d0 anyway (every particle has volume d0^2)
+    xi, zeta, kind = column_particles(width, wall_top, d0, LAYERS, surface, bed, stretch=False)
+    args.update(dt=dt, alpha=alpha, rounding=rounding, sill=[x0, xc, x1])
+    return Scene(name, config, params, initial_state(xi, zeta, kind, dtype), args, units, t_end,
+                 output_interval)
+
+
+def dambreak_sill(d0=0.4, scheme="2nd-1st", dt=None, alpha=None, nu=9.8e-3, g=980.0, rho0=1.0,
+                  length=560.0, gate=239.0, h0=11.1, sill=(400.0, 445.0, 490.0), sill_height=6.5,
+                  pool_level=2.5, pool_from=490.0, t_end=45.0, output_interval=0.1, rounding=None,
+                  dtype="float64", ppe_solver="bicgstab", adaptive_dt=False, xsph=True,
+                  dynamic_stabilizer=True, shifting=True, **config_overrides) -> Scene:
+    """The paper's §5.2 flume (Soares-Frazao 2007 layout, METHOD.md §10.2), cm-g-s units.
+
+    Gauges G1 = 393.5, G2 = 492.5, G3 = 557.5 cm. The experiment's series are not public: this
+    scene compares schemes and resolutions (paper Figs. 7-10); it is not validated against data.
+    """
+    return _flume("dambreak_sill", "cm, g, s (pressure in g/(cm s^2) = 0.1 Pa)", SILL_GAUGES, **{
+        k: v for k, v in locals().items() if k not in ("config_overrides",)},
+        default_dt=lambda d: 1e-4 * d / 0.4, **config_overrides)
+
+
+def cadam_bump(d0=0.05, scheme="2nd-1st", dt=None, alpha=None, nu=1e-6, g=9.81, rho0=1000.0,
+               length=38.0, gate=15.5, h0=0.75, sill=(25.5, 28.5, 31.5), sill_height=0.4,
+               pool_level=0.15, pool_from=28.5, t_end=40.0, output_interval=0.5, rounding=None,
+               dtype="float64", ppe_solver="bicgstab", adaptive_dt=False, xsph=True,
+               dynamic_stabilizer=True, shifting=True, **config_overrides) -> Scene:
+    """The CADAM dam break over a triangular bump (38 m flume), SI units.
+
+    Gauges G4 = 19.5, G10 = 25.5 (bump toe), G13 = 28.5 (crest), G20 = 35.5 m, whose measured
+    depths are in ../shared/data/cadam_bump_digitized (``jaxsph.scenes.cadam_data``).
+    """
+    return _flume("cadam_bump", "m, kg, s (pressure in Pa)", CADAM_GAUGES, **{
+        k: v for k, v in locals().items() if k not in ("config_overrides",)},
+        default_dt=lambda d: 0.1 * d / (2.0 * math.sqrt(g * h0)), **config_overrides)
+
+
+dambreak_sill.PARAMETERS = SILL_PARAMETERS
+cadam_bump.PARAMETERS = CADAM_PARAMETERS
+
+
+def front_celerity(g, h0):
+    """Ritter's dry-bed dam-break front speed 2 sqrt(g H0) [length/s]."""
+    return 2.0 * math.sqrt(g * h0)
+
+
+def arrival_time(t, depth, threshold, base=None):
+    """First time [s] the depth rises ``threshold`` above its initial value (``base``); NaN if never."""
+    t, depth = np.asarray(t, float), np.asarray(depth, float)
+    base = depth[0] if base is None else base
+    hit = np.nonzero(depth > base + threshold)[0]
+    return float(t[hit[0]]) if hit.size else math.nan
+
+
+def compare_gauge(t_sim, depth_sim, t_data, depth_data, h0, threshold=None):
+    """Simulated against measured depth at one gauge.
+
+    Returns {"nrmse": RMSE / H0 over the measured times within the simulated span,
+    "arrival_sim", "arrival_data" [s] (rise of ``threshold``, default 0.02 H0, above the initial
+    depth), "arrival_error" (relative to the measured arrival), "t_covered" (last compared time)}.
+    """
+    t_sim, depth_sim = np.asarray(t_sim, float), np.asarray(depth_sim, float)
+    t_data, depth_data = np.asarray(t_data, float), np.asarray(depth_data, float)
+    threshold = 0.02 * h0 if threshold is None else threshold
+    inside = t_data <= t_sim[-1]
+    err = np.interp(t_data[inside], t_sim, depth_sim) - depth_data[inside]
+    a_sim = arrival_time(t_sim, depth_sim, threshold)
+    a_data = arrival_time(t_data, depth_data, threshold)
+    return {"nrmse": float(np.sqrt(np.mean(err**2)) / h0) if err.size else math.nan,
+            "arrival_sim": a_sim, "arrival_data": a_data,
+            "arrival_error": (a_sim - a_data) / a_data if np.isfinite(a_data) else math.nan,
+            "t_covered": float(t_data[inside].max()) if inside.any() else 0.0}

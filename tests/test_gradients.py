@@ -1,0 +1,78 @@
+"""Gradients through whole runs: reverse mode against central finite differences (float64).
+
+A sloshing tank (374 particles, 200 steps) over a sinusoidal bed and over a triangular sill;
+loss = time mean of a gauge depth + half the time mean of another gauge's squared depth. The
+free-surface flags are discrete: the check asserts that the +eps and -eps runs flag the same
+number of particles at every step, so the finite difference sees the same smooth branch.
+"""
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jaxsph import bathymetry as bm
+from jaxsph import scenes, solver
+from jaxsph.driver import _allocate
+
+STEPS = 200
+BEDS = {"sinusoidal": bm.Sinusoidal(1.0, 10.0), "sill": bm.TriangularSill(2.0, 5.0, 8.0, 1.0, 1.0)}
+
+
+def _setup(bed):
+    sc = scenes.sloshing(width=10.0, depth=5.0, amplitude=0.5, d0=0.5, bathymetry=bed,
+                         gauges=(("a", 2.0), ("b", 7.5)), ppe_tol=1e-12, ppe_maxiter=4000,
+                         shifting=False, dynamic_stabilizer=False)
+    nbrs = _allocate(solver.search_for(sc.config), sc.state)
+
+    def run(b, checkpoint):
+        p = sc.params._replace(bathymetry=b)
+        _, info = solver.simulate(sc.config, p, sc.state_for(b), nbrs, STEPS, checkpoint=checkpoint)
+        g = info["gauges"]
+        return jnp.mean(g[:, 0]) + 0.5 * jnp.mean(g[:, 1] ** 2), info
+
+    return sc, run
+
+
+@pytest.fixture(scope="module", params=list(BEDS))
+def case(request):
+    bed = BEDS[request.param]
+    sc, run = _setup(bed)
+    forward = jax.jit(lambda b: run(b, None))
+    value_and_grad = jax.jit(jax.value_and_grad(lambda b: run(b, "sqrt")[0]))
+    return request.param, bed, forward, value_and_grad
+
+
+def test_gradient_matches_central_differences(case, report):
+    name, bed, forward, value_and_grad = case
+    value, grad = value_and_grad(bed)
+    ref, info = forward(bed)
+    assert np.isclose(value, ref, rtol=1e-12)  # checkpointing does not change the value
+    assert float(info["ppe_residual"].max()) < 1e-10
+    eps = 1e-6
+    for field in dataclasses.fields(bed):
+        x = float(getattr(bed, field.name))
+        lp, ip = forward(dataclasses.replace(bed, **{field.name: x + eps}))
+        lm, im = forward(dataclasses.replace(bed, **{field.name: x - eps}))
+        assert np.array_equal(ip["free_surface_count"], im["free_surface_count"]), "a flag flipped"
+        fd = float(lp - lm) / (2 * eps)
+        ad = float(getattr(grad, field.name))
+        rel = abs(ad - fd) / max(abs(fd), 1e-12)
+        report(f"gradient {name}.{field.name}: reverse mode {ad:.8g}, central FD {fd:.8g}, rel. diff {rel:.1e}")
+        assert np.isfinite(ad) and rel < 1e-4
+
+
+def test_gradient_changes_sign_at_the_true_bed(case, report):
+    """Misfit (L(b) - L(true))^2 along the sill height: its derivative is < 0 below the true
+    height and > 0 above (the same compiled value-and-gradient as the check above)."""
+    name, bed, _, value_and_grad = case
+    if name != "sill":
+        pytest.skip("the sign check uses the sill height")
+    truth, _ = value_and_grad(bed)
+    slopes = []
+    for height in (0.8, 1.2):
+        value, grad = value_and_grad(dataclasses.replace(bed, height=height))
+        slopes.append(2.0 * float(value - truth) * float(grad.height))
+    report(f"d misfit / d height: {slopes[0]:.4g} at 0.8, {slopes[1]:.4g} at 1.2 (true 1.0)")
+    assert slopes[0] < 0 < slopes[1]
