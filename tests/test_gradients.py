@@ -63,12 +63,11 @@ def test_gradient_matches_central_differences(case, report):
         assert np.isfinite(ad) and rel < 1e-4
 
 
+@pytest.mark.parametrize("case", ["sill"], indirect=True)
 def test_gradient_changes_sign_at_the_true_bed(case, report):
     """Misfit (L(b) - L(true))^2 along the sill height: its derivative is < 0 below the true
     height and > 0 above (the same compiled value-and-gradient as the check above)."""
-    name, bed, _, value_and_grad = case
-    if name != "sill":
-        pytest.skip("the sign check uses the sill height")
+    _, bed, _, value_and_grad = case
     truth, _ = value_and_grad(bed)
     slopes = []
     for height in (0.8, 1.2):

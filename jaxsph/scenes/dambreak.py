@@ -27,6 +27,7 @@ _COMMON = (
     ("xsph", True, "XSPH on free-surface particles"),
     ("dynamic_stabilizer", True, "dynamic stabilizer"),
     ("shifting", True, "optimized particle shifting"),
+    ("gauges", None, "water-level gauges ((name, x), ...); default the scene's"),
 )
 
 SILL_PARAMETERS = (
@@ -69,11 +70,13 @@ CADAM_PARAMETERS = (
 CADAM_GAUGES = (("G4", 19.5), ("G10", 25.5), ("G13", 28.5), ("G20", 35.5))
 
 
-def _flume(name, units, gauges, *, d0, dt, alpha, nu, g, rho0, length, gate, h0, sill, sill_height,
+def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, length, gate, h0, sill, sill_height,
            pool_level, pool_from, t_end, output_interval, scheme, rounding, dtype, ppe_solver,
            adaptive_dt, xsph, dynamic_stabilizer, shifting, default_dt, **config_overrides) -> Scene:
-    args = {k: v for k, v in locals().items() if k not in ("name", "units", "gauges", "default_dt",
+    gauges = default_gauges if gauges is None else tuple((str(n), float(x)) for n, x in gauges)
+    args = {k: v for k, v in locals().items() if k not in ("name", "units", "default_gauges", "default_dt",
                                                             "config_overrides")}
+    args["gauges"] = [list(g) for g in gauges]
     args.update(config_overrides)
     for k in ("d0", "length", "gate", "h0", "sill_height", "nu", "g", "rho0", "t_end", "output_interval"):
         if k != "nu":
@@ -117,7 +120,7 @@ def dambreak_sill(d0=0.4, scheme="2nd-1st", dt=None, alpha=None, nu=9.8e-3, g=98
                   length=560.0, gate=239.0, h0=11.1, sill=(400.0, 445.0, 490.0), sill_height=6.5,
                   pool_level=2.5, pool_from=490.0, t_end=45.0, output_interval=0.1, rounding=None,
                   dtype="float64", ppe_solver="bicgstab", adaptive_dt=False, xsph=True,
-                  dynamic_stabilizer=True, shifting=True, **config_overrides) -> Scene:
+                  dynamic_stabilizer=True, shifting=True, gauges=None, **config_overrides) -> Scene:
     """The paper's §5.2 flume (Soares-Frazao 2007 layout, METHOD.md §10.2), cm-g-s units.
 
     Gauges G1 = 393.5, G2 = 492.5, G3 = 557.5 cm. The experiment's series are not public: this
@@ -132,7 +135,7 @@ def cadam_bump(d0=0.05, scheme="2nd-1st", dt=None, alpha=None, nu=1e-6, g=9.81, 
                length=38.0, gate=15.5, h0=0.75, sill=(25.5, 28.5, 31.5), sill_height=0.4,
                pool_level=0.15, pool_from=28.5, t_end=40.0, output_interval=0.5, rounding=None,
                dtype="float64", ppe_solver="bicgstab", adaptive_dt=False, xsph=True,
-               dynamic_stabilizer=True, shifting=True, **config_overrides) -> Scene:
+               dynamic_stabilizer=True, shifting=True, gauges=None, **config_overrides) -> Scene:
     """The CADAM dam break over a triangular bump (38 m flume), SI units.
 
     Gauges G4 = 19.5, G10 = 25.5 (bump toe), G13 = 28.5 (crest), G20 = 35.5 m, whose measured

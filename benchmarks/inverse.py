@@ -1,0 +1,161 @@
+"""Twin experiments: recover a bed from synthetic gauge records with jaxsph.inverse.
+
+  python benchmarks/inverse.py sill    [--iterations 50]   # (a) sill height and position, dam break
+  python benchmarks/inverse.py spline  [--iterations 40]   # (b) spline knots, sloshing tank
+  python benchmarks/inverse.py ... --small                 # the suite's smoke size
+
+(a) A dam break (reservoir 6 cm deep, 15 cm long) over a triangular sill 2 cm high between 30
+and 40 cm, gauges 45 and 52 cm downstream of it, d0 = 0.5 cm, 0.4 s. Records from the true sill;
+the fit starts from height 1.5 cm, shifted by +2 cm. Target: both within 2 % (position relative
+to the sill length) in at most 50 iterations.
+(b) A sloshing tank 20 cm wide, 10 cm deep, over a natural cubic spline with 7 knots; the fit
+starts from a flat bed and sees the free-surface level at M = 2, 4, 8 gauges; reports the error
+per knot against M.
+Each run writes benchmarks/results/inverse_<case>.json and .png with the wall time of each fit.
+Fits run with OPS shifting off (jaxsph.inverse explains why); the dynamic stabilizer is on in
+(a), which the dam-break front needs to stay off the bed, and the gradient at the starting point
+is checked against central finite differences in the output.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import jaxsph  # noqa: E402
+from common import RESULTS, write  # noqa: E402
+from jaxsph import bathymetry as bm  # noqa: E402
+from jaxsph import inverse, scenes  # noqa: E402
+
+
+def sill_case(args):
+    small = args.small
+    d0 = 1.0 if small else 0.5
+    steps = 700 if small else 1350
+    truth = {"height": 2.0, "shift": 0.0}
+
+    def make_bed(theta):
+        s = theta["shift"]
+        return bm.TriangularSill(30.0 + s, 35.0 + s, 40.0 + s, theta["height"], 2.0)
+
+    sc = scenes.dambreak_sill(d0=d0, length=60.0, gate=15.0, h0=6.0, sill=(30.0, 35.0, 40.0), sill_height=2.0,
+                              pool_level=0.0, pool_from=60.0, dt=3e-4 * d0 / 0.5, rounding=2.0,
+                              gauges=(("A", 45.0), ("B", 52.0)), shifting=False)
+    observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()))
+    obs = jax.jit(lambda th: observe(th)[1]["gauges"])(truth)
+
+    def misfit(info, s):
+        return jnp.mean((info["gauges"] - obs) ** 2) / 6.0**2 * 1e4
+
+    loss = inverse.simulation_loss(sc, steps, make_bed, misfit)
+    theta0 = {"height": 1.5, "shift": 2.0}
+    bounds = {"height": (0.2, 4.0), "shift": (-8.0, 8.0)}
+    check = _fd_check(loss, theta0, ("height", "shift"))
+    t0 = time.perf_counter()
+    res = inverse.fit(loss, theta0, optimizer="adam", learning_rate=args.lr or 0.1, iterations=args.iterations,
+                      bounds=bounds, progress=True)
+    wall = time.perf_counter() - t0
+    th = {k: float(v) for k, v in res.theta.items()}
+    err = {"height": abs(th["height"] - 2.0) / 2.0, "shift": abs(th["shift"]) / 10.0}
+    hist = [{k: float(v) for k, v in t.items()} for t in res.thetas]
+    first_within = next((i for i, t in enumerate(hist) if abs(t["height"] - 2) / 2 <= 0.02 and abs(t["shift"]) / 10 <= 0.02), None)
+    out = dict(case="sill", small=small, d0=d0, steps=steps, particles=int(sc.state.xi.size), truth=truth,
+               start=theta0, fitted=th, relative_error=err, first_iteration_within_2pct=first_within,
+               loss=res.loss.tolist(), thetas=hist, wall_s=wall, s_per_iteration=wall / max(res.iterations, 1),
+               gradient_check=check, target_met=first_within is not None and first_within <= 50)
+    _plot_sill(args, out, sc, make_bed, observe, obs, theta0, th)
+    return out
+
+
+def _fd_check(loss, theta, names, eps=1e-6):
+    vg = jax.jit(jax.value_and_grad(lambda t: loss(t)[0]))
+    f = jax.jit(lambda t: loss(t)[0])
+    _, g = vg(theta)
+    out = {}
+    for n in names:
+        tp, tm = dict(theta), dict(theta)
+        tp[n] = theta[n] + eps
+        tm[n] = theta[n] - eps
+        fd = float(f(tp) - f(tm)) / (2 * eps)
+        out[n] = {"reverse": float(g[n]), "central_fd": fd, "rel": abs(float(g[n]) - fd) / max(abs(fd), 1e-30)}
+    print("gradient check", out, flush=True)
+    return out
+
+
+def _plot_sill(args, out, sc, make_bed, observe, obs, theta0, th):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 3, figsize=(14, 3.6))
+    x = np.linspace(20, 50, 400)
+    for lab, t, st in (("true", {"height": 2.0, "shift": 0.0}, "k-"), ("initial", theta0, "r--"), ("fitted", th, "b:")):
+        ax[0].plot(x, np.asarray(make_bed({k: jnp.asarray(v) for k, v in t.items()}).h(jnp.asarray(x))), st, label=lab)
+    ax[0].set_xlabel("x [cm]"); ax[0].set_ylabel("bed h [cm]"); ax[0].legend()
+    ax[1].semilogy(out["loss"]); ax[1].set_xlabel("iteration"); ax[1].set_ylabel("loss")
+    rec = jax.jit(lambda t: observe(t)[1]["gauges"])
+    t_axis = np.arange(1, out["steps"] + 1) * float(sc.params.dt)
+    for i, name in enumerate(("A", "B")):
+        ax[2].plot(t_axis, np.asarray(obs)[:, i], "k-", lw=1, label=f"{name} observed" if i == 0 else None)
+        ax[2].plot(t_axis, np.asarray(rec({k: jnp.asarray(v) for k, v in theta0.items()}))[:, i], "r--", lw=1,
+                   label="initial" if i == 0 else None)
+        ax[2].plot(t_axis, np.asarray(rec({k: jnp.asarray(v) for k, v in th.items()}))[:, i], "b:", lw=1.5,
+                   label="fitted" if i == 0 else None)
+    ax[2].set_xlabel("t [s]"); ax[2].set_ylabel("gauge depth [cm]"); ax[2].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(Path(args.results) / f"inverse_sill{'_small' if args.small else ''}.png", dpi=110)
+
+
+def spline_case(args):
+    small = args.small
+    d0 = 2.0 if small else 1.0
+    steps = 100 if small else 300
+    knots_x = np.linspace(0.0, 20.0, 7)
+    truth = jnp.asarray([0.0, 1.5, 2.5, 1.0, -1.0, 0.5, 1.5])
+    make_bed = lambda k: bm.CubicSpline(jnp.asarray(knots_x), k)
+    rows = []
+    for m in ((2,) if small else (2, 4, 8)):
+        xs = np.linspace(20.0 / (2 * m), 20.0 - 20.0 / (2 * m), m)
+        sc = scenes.sloshing(width=20.0, depth=10.0, amplitude=1.0, d0=d0, bathymetry=make_bed(jnp.zeros(7)),
+                             gauges=tuple((f"g{i}", float(x)) for i, x in enumerate(xs)), shifting=False,
+                             dynamic_stabilizer=False)
+        observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()))
+        obs = jax.jit(lambda k: observe(k)[1]["gauges"])(truth)
+        loss = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.mean((info["gauges"] - obs) ** 2) * 1e2)
+        t0 = time.perf_counter()
+        res = inverse.fit(loss, jnp.zeros(7), optimizer="adam", learning_rate=args.lr or 0.1,
+                          iterations=args.iterations, bounds=(-4.0, 4.0), progress=True)
+        wall = time.perf_counter() - t0
+        fitted = np.asarray(res.theta)
+        rows.append(dict(gauges=m, gauge_x=xs.tolist(), fitted=fitted.tolist(),
+                         error_per_knot=(fitted - np.asarray(truth)).tolist(),
+                         rms_error=float(np.sqrt(np.mean((fitted - np.asarray(truth)) ** 2))),
+                         loss=res.loss.tolist(), wall_s=wall, iterations=res.iterations))
+    return dict(case="spline", small=small, d0=d0, steps=steps, knots_x=knots_x.tolist(), truth=np.asarray(truth).tolist(),
+                fits=rows)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("case", choices=("sill", "spline"))
+    ap.add_argument("--iterations", type=int, default=50)
+    ap.add_argument("--lr", type=float, default=None)
+    ap.add_argument("--small", action="store_true")
+    ap.add_argument("--results", type=Path, default=RESULTS)
+    args = ap.parse_args()
+    Path(args.results).mkdir(parents=True, exist_ok=True)
+    out = sill_case(args) if args.case == "sill" else spline_case(args)
+    path = write(f"inverse_{args.case}{'_small' if args.small else ''}", out, Path(args.results))
+    print(path)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,184 @@
+"""Bathymetry fitting: gradient-based inverse problems through whole runs, with optax.
+
+Two pieces:
+
+* ``simulation_loss(scene, n_steps, make_bathymetry, misfit)``: a loss theta -> (value, aux)
+  that builds the bed from the parameters theta, runs the pure, checkpointed
+  ``solver.simulate`` from the scene's initial state (``Scene.state_for`` where the initial state
+  depends on the bed) and scores the run with ``misfit(info, final_state)``. aux holds the run's
+  status bits and the gauge records.
+* ``fit(loss, theta0, ...)``: Adam or L-BFGS (optax) on theta, with box bounds by a smooth
+  reparametrization theta = lo + (hi - lo) sigmoid(z) (the optimizer never sees an
+  out-of-range bed), returning the loss and parameter history.
+
+A run that fails inside the loss (NaN, neighbor overflow, an unconverged PPE, a particle
+outside the box: ``aux["status"]``), a NaN loss or gradient, or parameters that the user's
+``check`` rejects raise ``FitError`` naming the cause and the iteration; no NaN reaches the
+optimizer. Discrete parts of the run (neighbor lists, free-surface flags) are not
+differentiated; OPS shifting and the dynamic stabilizer switch on pair distances and
+free-surface neighborhoods, so fits run with them off (the scenes' ``shifting=False,
+dynamic_stabilizer=False``): tests/test_gradients.py measures agreement with finite differences
+in that setting.
+"""
+from __future__ import annotations
+
+import time
+from typing import Callable, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+
+from . import solver
+from . import state as st
+
+
+class FitError(RuntimeError):
+    """A fit stopped: ``iteration`` and ``theta`` (the parameters it failed at) say where."""
+
+    def __init__(self, message, iteration, theta):
+        super().__init__(message)
+        self.iteration, self.theta = iteration, theta
+
+
+class FitResult(NamedTuple):
+    """theta: the fitted parameters; loss: (iterations + 1,) history (the last entry is the
+    loss at theta); thetas: list of parameter pytrees, one per entry of loss; grad_norm: the
+    gradient norm with respect to theta at each entry; wall_s: seconds; iterations."""
+
+    theta: object
+    loss: np.ndarray
+    thetas: list
+    grad_norm: np.ndarray
+    wall_s: float
+    iterations: int
+
+
+def simulation_loss(scene, n_steps: int, make_bathymetry: Callable, misfit: Callable, *,
+                    checkpoint="sqrt", capacity_factor: float = 1.5):
+    """loss(theta) -> (value, aux) for a scene run n_steps steps over make_bathymetry(theta).
+
+    misfit(info, state) -> scalar, with info the per-step records of ``solver.simulate``
+    (``info["gauges"]`` (n_steps, G) depths at the scene's gauges) and state the final state.
+    The neighbor list is allocated once, with capacity_factor times the initial occupancy;
+    an overflow during a run shows in aux["status"] (and makes ``fit`` stop).
+    """
+    from .driver import _allocate
+
+    search = solver.search_for(scene.config)
+    probe = _allocate(search, scene.state)
+    nbrs = _allocate(search, scene.state, capacity=int(np.ceil(capacity_factor * probe.max_occupancy)))
+
+    def loss(theta):
+        b = make_bathymetry(theta)
+        s0 = scene.state_for(b) if scene.state_for is not None else scene.state
+        params = scene.params._replace(bathymetry=b)
+        (s, _), info = solver.simulate(scene.config, params, s0, nbrs, n_steps, checkpoint=checkpoint)
+        return misfit(info, s), {"status": s.status, "gauges": info.get("gauges")}
+
+    return loss
+
+
+def _to_unbounded(theta, bounds):
+    def f(x, b):
+        if b is None:
+            return x
+        lo, hi = b
+        u = jnp.clip((x - lo) / (hi - lo), 1e-9, 1 - 1e-9)
+        return jnp.log(u) - jnp.log1p(-u)
+
+    return jax.tree.map(f, theta, bounds, is_leaf=lambda b: b is None or isinstance(b, tuple))
+
+
+def _to_bounded(z, bounds):
+    def f(x, b):
+        if b is None:
+            return x
+        lo, hi = b
+        return lo + (hi - lo) * jax.nn.sigmoid(x)
+
+    return jax.tree.map(f, z, bounds, is_leaf=lambda b: b is None or isinstance(b, tuple))
+
+
+def _check_bounds(theta, bounds):
+    leaves = jax.tree.leaves(theta)
+    bl = jax.tree.leaves(bounds, is_leaf=lambda b: b is None or isinstance(b, tuple))
+    if len(bl) != len(leaves):
+        raise ValueError(f"bounds must have one entry (None or (lo, hi)) per parameter leaf: "
+                         f"{len(leaves)} leaves, {len(bl)} bounds")
+    for i, (x, b) in enumerate(zip(leaves, bl)):
+        if b is None:
+            continue
+        lo, hi = (float(v) for v in b)
+        x = np.asarray(x)
+        if not lo < hi:
+            raise ValueError(f"bounds[{i}] = {b}: need lo < hi")
+        if np.any(x <= lo) or np.any(x >= hi):
+            raise ValueError(f"theta leaf {i} = {x} lies outside its bounds ({lo}, {hi})")
+
+
+def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float = 0.05,
+        iterations: int = 50, bounds=None, tol: float = 0.0, check: Callable | None = None,
+        progress: bool = False) -> FitResult:
+    """Minimizes loss(theta) -> (value, aux) from theta0 with optax.
+
+    optimizer: "adam" (learning_rate in the unbounded variables z) or "lbfgs" (line search).
+    bounds: a pytree like theta0 of None or (lo, hi) per leaf; theta0 must lie strictly inside.
+    tol: stop when the loss falls below it. check(theta): raises ValueError for a parameter set
+    that is not physical (e.g. a bed crossing the free surface); it is called before each
+    evaluation. Raises FitError (see the module docstring).
+    """
+    if optimizer not in ("adam", "lbfgs"):
+        raise ValueError(f"optimizer must be 'adam' or 'lbfgs', got {optimizer!r}")
+    if iterations < 1:
+        raise ValueError(f"iterations must be >= 1, got {iterations!r}")
+    bounds = jax.tree.map(lambda _: None, theta0) if bounds is None else bounds
+    _check_bounds(theta0, bounds)
+    theta_of = lambda z: _to_bounded(z, bounds)
+    value_and_grad = jax.jit(jax.value_and_grad(lambda z: loss(theta_of(z)), has_aux=True))
+    value_only = jax.jit(lambda z: loss(theta_of(z))[0])
+    opt = optax.adam(learning_rate) if optimizer == "adam" else optax.lbfgs()
+    z = _to_unbounded(jax.tree.map(jnp.asarray, theta0), bounds)
+    opt_state = opt.init(z)
+    history, thetas, gnorms = [], [], []
+    t0 = time.perf_counter()
+
+    def evaluate(z, k):
+        theta = theta_of(z)
+        if check is not None:
+            try:
+                check(theta)
+            except ValueError as e:
+                raise FitError(f"iteration {k}: parameters rejected: {e}", k, theta) from e
+        (value, aux), g = value_and_grad(z)
+        status = int(aux["status"])
+        if status:
+            raise FitError(f"iteration {k}: the run inside the loss failed: {st.describe(status)}", k, theta)
+        if not np.isfinite(float(value)):
+            raise FitError(f"iteration {k}: the loss is {float(value)} at theta = {theta}", k, theta)
+        if not all(np.all(np.isfinite(np.asarray(x))) for x in jax.tree.leaves(g)):
+            raise FitError(f"iteration {k}: the gradient is not finite at theta = {theta}", k, theta)
+        return theta, float(value), g
+
+    k = 0
+    for k in range(iterations + 1):
+        theta, value, g = evaluate(z, k)
+        history.append(value)
+        thetas.append(jax.tree.map(np.asarray, theta))
+        gnorms.append(float(optax.global_norm(g)))
+        if progress:
+            print(f"fit {k}: loss {value:.6g}  |grad| {gnorms[-1]:.3g}  theta {thetas[-1]}", flush=True)
+        if k == iterations or value < tol:
+            break
+        if optimizer == "adam":
+            updates, opt_state = opt.update(g, opt_state, z)
+        else:
+            updates, opt_state = opt.update(g, opt_state, z, value=value, grad=g, value_fn=value_only)
+        z = optax.apply_updates(z, updates)
+    return FitResult(thetas[-1], np.asarray(history), thetas, np.asarray(gnorms), time.perf_counter() - t0, k)
+
+
+def tikhonov(theta, prior, weight):
+    """weight * sum of squared differences from a prior pytree: a regularization term."""
+    return weight * sum(jnp.sum((a - b) ** 2) for a, b in zip(jax.tree.leaves(theta), jax.tree.leaves(prior)))

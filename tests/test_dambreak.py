@@ -1,0 +1,97 @@
+"""Dam-break scenes at coarse resolution: volume, walls, front celerity, gauge output."""
+import math
+
+import numpy as np
+import pytest
+
+import jaxsph
+from jaxsph import io, scenes
+from jaxsph.scenes.dambreak import compare_gauge, front_celerity
+
+
+T_SILL = 0.5
+
+
+@pytest.fixture(scope="module")
+def sill_run(tmp_path_factory):
+    """The paper's flume at d0 = 2 cm (6 reservoir layers) for 0.5 s."""
+    sc = scenes.dambreak_sill(d0=2.0, output_interval=0.25)
+    out = tmp_path_factory.mktemp("db") / "sill.h5"
+    jaxsph.run(sc, t_end=T_SILL, out=out, chunk=100, progress=False)
+    return sc, out
+
+
+def test_sill_scene_volume_walls_and_gauges(sill_run, report):
+    sc, out = sill_run
+    d = io.read_diagnostics(out)
+    drift = float(np.max(np.abs(d["fluid_volume"] / d["fluid_volume"][0] - 1)))
+    snap = io.read_snapshot(out)
+    f = snap["kind"] == 0
+    xi_min, xi_max, zeta_min = sc.config.walls
+    inside = (snap["xi"][f] >= xi_min) & (snap["xi"][f] <= xi_max) & (snap["zeta"][f] >= zeta_min)
+    g = io.read_gauges(out)
+    assert set(g) == {"G1", "G2", "G3"} and g["G1"]["x"] == 393.5
+    assert g["G1"]["t"].size == d["t"].size
+    bed_g2 = np.asarray(sc.params.bathymetry.h(np.full(1, 492.5)))[0]
+    assert np.allclose(g["G2"]["level"] - g["G2"]["depth"], bed_g2)
+    report(f"dambreak_sill d0 = 2 cm, {T_SILL} s: volume drift {drift:.2e}; G3 pool depth "
+           f"{g['G3']['depth'][0]:.2f} cm (lattice: 2.0)")
+    assert drift < 5e-3
+    assert inside.all()
+
+
+@pytest.mark.xfail(strict=True, reason="known defect (issue 5 note): the dry-bed front runs at about "
+                   "0.3-0.6 of 2 sqrt(g H0) in the dam-break scenes")
+def test_sill_front_speed_matches_the_dambreak_celerity(sill_run, report):
+    """Front advance from the gate against 2 sqrt(g H0) t, over the second half of the run
+    (after the collapse of the column, t > sqrt(H0/g) ~ 0.1 s)."""
+    sc, out = sill_run
+    h0 = 2.0 * round(11.1 / 2.0)  # the lattice reservoir: n d0 deep
+    fronts = []
+    for name in io.snapshot_names(out)[1:]:
+        snap = io.read_snapshot(out, name)
+        res = (snap["kind"] == 0) & (snap["x"] < 480.0)  # the reservoir's water, not the pool
+        fronts.append((float(snap["t"]), float(snap["x"][res].max())))
+    (t1, x1), (t2, x2) = fronts[0], fronts[-1]
+    ratio = (x2 - x1) / (t2 - t1) / front_celerity(980.0, h0)
+    report(f"dambreak_sill d0 = 2 cm: front speed {t1:.2f}-{t2:.2f} s = {ratio:.2f} x 2 sqrt(g H0)")
+    assert abs(ratio - 1) < 0.2
+
+
+def test_cadam_scene_coarse_run(tmp_path, report):
+    sc = scenes.cadam_bump(d0=0.15, output_interval=0.25)
+    assert sc.state.xi.size < 2000
+    out = tmp_path / "cadam.h5"
+    jaxsph.run(sc, t_end=0.5, out=out, chunk=100, progress=False)
+    d = io.read_diagnostics(out)
+    drift = float(np.max(np.abs(d["fluid_volume"] / d["fluid_volume"][0] - 1)))
+    g = io.read_gauges(out)
+    assert list(g) == ["G4", "G10", "G13", "G20"]
+    pool = g["G20"]["depth"][0]
+    report(f"cadam_bump d0 = 0.15 m, 0.5 s: volume drift {drift:.2e}; G20 (pool) depth {pool:.3f} m")
+    assert drift < 5e-3
+    assert abs(pool - 0.15) < 0.02 and g["G4"]["depth"][0] == 0.0
+
+
+def test_cadam_data_and_gauge_metrics():
+    data = scenes.cadam_data()
+    assert list(data) == ["G4", "G10", "G13", "G20"]
+    for v in data.values():
+        assert np.all(np.diff(v["t"]) >= 0) and v["t"].size > 50 and np.all(v["depth"] >= -0.01)
+    t = np.linspace(0, 10, 101)
+    dep = np.where(t > 2.0, 0.3, 0.0)
+    m = compare_gauge(t, dep, t, dep, 0.75)
+    assert m["nrmse"] == 0 and math.isclose(m["arrival_sim"], 2.1) and m["arrival_error"] == 0
+    late = compare_gauge(t, np.where(t > 2.5, 0.3, 0.0), t, dep, 0.75)
+    assert math.isclose(late["arrival_error"], 0.5 / 2.1) and late["nrmse"] > 0
+
+
+def test_bad_dambreak_input_names_the_field():
+    with pytest.raises(ValueError, match="sill"):
+        scenes.dambreak_sill(sill=(500.0, 445.0, 490.0))
+    with pytest.raises(ValueError, match="pool_level"):
+        scenes.cadam_bump(pool_level=0.9)
+    with pytest.raises(ValueError, match="rounding"):
+        scenes.cadam_bump(rounding=5.0)
+    with pytest.raises(ValueError, match="d0"):
+        scenes.cadam_bump(d0=-1.0)
