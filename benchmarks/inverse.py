@@ -12,9 +12,9 @@ to the sill length) in at most 50 iterations.
 starts from a flat bed and sees the free-surface level at M = 2, 4, 8 gauges; reports the error
 per knot against M.
 Each run writes benchmarks/results/inverse_<case>.json and .png with the wall time of each fit.
-Fits run with OPS shifting off (jaxsph.inverse explains why); the dynamic stabilizer is on in
-(a), which the dam-break front needs to stay off the bed, and the gradient at the starting point
-is checked against central finite differences in the output.
+Fits run with OPS shifting off (jaxsph.inverse explains why) and the dynamic stabilizer on
+(without it the dam-break front and the coarse sloshing flow push particles through the bed);
+in (a) the gradient at the starting point is checked against central finite differences.
 """
 from __future__ import annotations
 
@@ -125,8 +125,7 @@ def spline_case(args):
     for m in ((2,) if small else (2, 4, 8)):
         xs = np.linspace(20.0 / (2 * m), 20.0 - 20.0 / (2 * m), m)
         sc = scenes.sloshing(width=20.0, depth=10.0, amplitude=1.0, d0=d0, bathymetry=make_bed(jnp.zeros(7)),
-                             gauges=tuple((f"g{i}", float(x)) for i, x in enumerate(xs)), shifting=False,
-                             dynamic_stabilizer=False)
+                             gauges=tuple((f"g{i}", float(x)) for i, x in enumerate(xs)), shifting=False)
         observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()))
         obs = jax.jit(lambda k: observe(k)[1]["gauges"])(truth)
         loss = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.mean((info["gauges"] - obs) ** 2) * 1e2)
