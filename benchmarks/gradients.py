@@ -37,6 +37,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, nargs="+", default=[100, 1000, 10000])
     ap.add_argument("--run-max", type=int, default=1000)
+    ap.add_argument("--run-none-max", type=int, default=100, help="largest run without checkpointing")
     ap.add_argument("--width", type=float, default=30.0)
     ap.add_argument("--d0", type=float, default=0.5)
     ap.add_argument("--modes", nargs="+", default=["none", "step", "sqrt"])
@@ -66,7 +67,7 @@ def main():
             t0 = time.perf_counter()
             vg = jax.jit(jax.value_and_grad(lambda b: loss(b, mode))).lower(bed).compile()
             r = {"compile_s": time.perf_counter() - t0, "memory": memory(vg)}
-            if n <= args.run_max:
+            if n <= (args.run_none_max if mode is None else args.run_max):
                 jax.block_until_ready(vg(bed))
                 t0 = time.perf_counter()
                 value, g = vg(bed)
@@ -98,7 +99,8 @@ def _plot(rows, args):
     ax[0].set_xlabel("steps"); ax[0].set_ylabel("compiled memory [MiB]"); ax[0].legend(fontsize=7)
     timed = [r for r in rows if "forward_s" in r]
     for name in args.modes:
-        ax[1].semilogx([r["steps"] for r in timed], [r[name]["ratio_to_forward"] for r in timed], "-o", label=name)
+        pts = [(r["steps"], r[name]["ratio_to_forward"]) for r in timed if "ratio_to_forward" in r[name]]
+        ax[1].semilogx(*zip(*pts), "-o", label=name)
     ax[1].axhline(5, color="r", ls=":", label="5x target")
     ax[1].set_xlabel("steps"); ax[1].set_ylabel("value+grad time / forward time"); ax[1].legend(fontsize=7)
     fig.suptitle(f"{rows[0]['particles']} particles, {jax.default_backend()}")

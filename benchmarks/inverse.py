@@ -37,8 +37,8 @@ from jaxsph import inverse, scenes  # noqa: E402
 
 def sill_case(args):
     small = args.small
-    d0 = 1.0 if small else 0.5
-    steps = 700 if small else 1350
+    d0 = args.d0 or (1.0 if small else 0.5)
+    steps = int(round(0.42 / (3e-4 * d0 / 0.5)))  # 0.42 s: the front passes both gauges
     truth = {"height": 2.0, "shift": 0.0}
 
     def make_bed(theta):
@@ -49,7 +49,8 @@ def sill_case(args):
                               pool_level=0.0, pool_from=60.0, dt=3e-4 * d0 / 0.5, rounding=2.0,
                               gauges=(("A", 45.0), ("B", 52.0)), shifting=False)
     observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()))
-    obs = jax.jit(lambda th: observe(th)[1]["gauges"])(truth)
+    record = jax.jit(lambda th: observe(th)[1]["gauges"])
+    obs = record(truth)
 
     def misfit(info, s):
         return jnp.mean((info["gauges"] - obs) ** 2) / 6.0**2 * 1e4
@@ -57,7 +58,7 @@ def sill_case(args):
     loss = inverse.simulation_loss(sc, steps, make_bed, misfit)
     theta0 = {"height": 1.5, "shift": 2.0}
     bounds = {"height": (0.2, 4.0), "shift": (-8.0, 8.0)}
-    check = _fd_check(loss, theta0, ("height", "shift"))
+    check = None if small else _fd_check(loss, theta0, ("height", "shift"))  # the smoke size skips it
     t0 = time.perf_counter()
     res = inverse.fit(loss, theta0, optimizer="adam", learning_rate=args.lr or 0.1, iterations=args.iterations,
                       bounds=bounds, progress=True)
@@ -70,7 +71,7 @@ def sill_case(args):
                start=theta0, fitted=th, relative_error=err, first_iteration_within_2pct=first_within,
                loss=res.loss.tolist(), thetas=hist, wall_s=wall, s_per_iteration=wall / max(res.iterations, 1),
                gradient_check=check, target_met=first_within is not None and first_within <= 50)
-    _plot_sill(args, out, sc, make_bed, observe, obs, theta0, th)
+    _plot_sill(args, out, sc, make_bed, record, obs, theta0, th)
     return out
 
 
@@ -89,7 +90,7 @@ def _fd_check(loss, theta, names, eps=1e-6):
     return out
 
 
-def _plot_sill(args, out, sc, make_bed, observe, obs, theta0, th):
+def _plot_sill(args, out, sc, make_bed, rec, obs, theta0, th):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -101,7 +102,6 @@ def _plot_sill(args, out, sc, make_bed, observe, obs, theta0, th):
         ax[0].plot(x, np.asarray(make_bed({k: jnp.asarray(v) for k, v in t.items()}).h(jnp.asarray(x))), st, label=lab)
     ax[0].set_xlabel("x [cm]"); ax[0].set_ylabel("bed h [cm]"); ax[0].legend()
     ax[1].semilogy(out["loss"]); ax[1].set_xlabel("iteration"); ax[1].set_ylabel("loss")
-    rec = jax.jit(lambda t: observe(t)[1]["gauges"])
     t_axis = np.arange(1, out["steps"] + 1) * float(sc.params.dt)
     for i, name in enumerate(("A", "B")):
         ax[2].plot(t_axis, np.asarray(obs)[:, i], "k-", lw=1, label=f"{name} observed" if i == 0 else None)
@@ -111,7 +111,8 @@ def _plot_sill(args, out, sc, make_bed, observe, obs, theta0, th):
                    label="fitted" if i == 0 else None)
     ax[2].set_xlabel("t [s]"); ax[2].set_ylabel("gauge depth [cm]"); ax[2].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(Path(args.results) / f"inverse_sill{'_small' if args.small else ''}.png", dpi=110)
+    tag = "_small" if args.small else f"_d{args.d0:g}" if args.d0 else ""
+    fig.savefig(Path(args.results) / f"inverse_sill{tag}.png", dpi=110)
 
 
 def spline_case(args):
@@ -148,11 +149,13 @@ def main():
     ap.add_argument("--iterations", type=int, default=50)
     ap.add_argument("--lr", type=float, default=None)
     ap.add_argument("--small", action="store_true")
+    ap.add_argument("--d0", type=float, default=None, help="(a): particle spacing [cm] (default 0.5)")
     ap.add_argument("--results", type=Path, default=RESULTS)
     args = ap.parse_args()
     Path(args.results).mkdir(parents=True, exist_ok=True)
     out = sill_case(args) if args.case == "sill" else spline_case(args)
-    path = write(f"inverse_{args.case}{'_small' if args.small else ''}", out, Path(args.results))
+    tag = "_small" if args.small else f"_d{args.d0:g}" if args.d0 else ""
+    path = write(f"inverse_{args.case}{tag}", out, Path(args.results))
     print(path)
 
 

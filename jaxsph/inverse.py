@@ -139,6 +139,8 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
     value_and_grad = jax.jit(jax.value_and_grad(lambda z: loss(theta_of(z)), has_aux=True))
     value_only = jax.jit(lambda z: loss(theta_of(z))[0])
     opt = optax.adam(learning_rate) if optimizer == "adam" else optax.lbfgs()
+    update = jax.jit(lambda g, s, z, v: opt.update(g, s, z) if optimizer == "adam" else
+                     opt.update(g, s, z, value=v, grad=g, value_fn=value_only))
     z = _to_unbounded(jax.tree.map(jnp.asarray, theta0), bounds)
     opt_state = opt.init(z)
     history, thetas, gnorms = [], [], []
@@ -166,15 +168,12 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
         theta, value, g = evaluate(z, k)
         history.append(value)
         thetas.append(jax.tree.map(np.asarray, theta))
-        gnorms.append(float(optax.global_norm(g)))
+        gnorms.append(float(optax.tree.norm(g)))
         if progress:
             print(f"fit {k}: loss {value:.6g}  |grad| {gnorms[-1]:.3g}  theta {thetas[-1]}", flush=True)
         if k == iterations or value < tol:
             break
-        if optimizer == "adam":
-            updates, opt_state = opt.update(g, opt_state, z)
-        else:
-            updates, opt_state = opt.update(g, opt_state, z, value=value, grad=g, value_fn=value_only)
+        updates, opt_state = update(g, opt_state, z, value)
         z = optax.apply_updates(z, updates)
     return FitResult(thetas[-1], np.asarray(history), thetas, np.asarray(gnorms), time.perf_counter() - t0, k)
 

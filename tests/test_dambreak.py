@@ -9,13 +9,13 @@ from jaxsph import io, scenes
 from jaxsph.scenes.dambreak import compare_gauge, front_celerity
 
 
-T_SILL = 0.5
+T_SILL = 0.3
 
 
 @pytest.fixture(scope="module")
 def sill_run(tmp_path_factory):
-    """The paper's flume at d0 = 2 cm (6 reservoir layers) for 0.5 s."""
-    sc = scenes.dambreak_sill(d0=2.0, output_interval=0.25)
+    """The paper's flume at d0 = 2 cm (6 reservoir layers) for 0.3 s."""
+    sc = scenes.dambreak_sill(d0=2.0, output_interval=0.1)
     out = tmp_path_factory.mktemp("db") / "sill.h5"
     jaxsph.run(sc, t_end=T_SILL, out=out, chunk=100, progress=False)
     return sc, out

@@ -4,6 +4,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -48,3 +50,25 @@ def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     ppe = json.loads((tmp_path / "ppe_d2.5_R6.json").read_text())["rows"]
     assert all(m["residual"] < 1e-6 for row in ppe for m in row["methods"])
+
+
+def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path):
+    run = lambda *a: subprocess.run([sys.executable, *map(str, a)], capture_output=True, text=True, timeout=900)
+    r = run(ROOT / "benchmarks" / "gradients.py", "--steps", "8", "--run-max", "8", "--width", "8", "--d0", "1",
+            "--modes", "sqrt", "--results", tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    row = json.loads((tmp_path / "gradients.json").read_text())["rows"][0]
+    assert row["sqrt"]["memory"]["temp_size_in_bytes"] > 0 and row["sqrt"]["ratio_to_forward"] > 0
+    r = run(ROOT / "benchmarks" / "inverse.py", "sill", "--small", "--d0", "2", "--iterations", "1",
+            "--results", tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    fit = json.loads((tmp_path / "inverse_sill_small.json").read_text())
+    assert len(fit["loss"]) == 2 and np.isfinite(fit["loss"]).all()
+    work = tmp_path / "cadam"
+    r = run(ROOT / "benchmarks" / "cadam.py", "run", "--d0", "0.15", "--t-end", "0.1", "--work", work)
+    assert r.returncode == 0, r.stderr[-2000:]
+    r = run(ROOT / "benchmarks" / "cadam.py", "report", "--work", work, "--results", tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    runs = json.loads((tmp_path / "cadam.json").read_text())["runs"]
+    assert runs[0]["t_reached"] >= 0.1 - 1e-9 and set(runs[0]["gauges"]) == {"G4", "G10", "G13", "G20"}
+    assert (tmp_path / "cadam_gauges.png").exists()
