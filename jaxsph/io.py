@@ -27,7 +27,7 @@ from . import coordinates as co
 from .state import State
 
 DIAGNOSTICS = ("step", "t", "dt", "ppe_iterations", "ppe_residual", "ppe_initial_residual", "ppe_fallback",
-               "max_speed", "fluid_volume")
+               "max_speed", "fluid_volume", "free_surface_count")
 
 
 def _atomic(path: Path, fn, create=False):
