@@ -10,11 +10,12 @@ the fit starts from height 1.5 cm, shifted by +2 cm. Target: both within 2 % (po
 to the sill length) in at most 50 iterations.
 (b) A sloshing tank 20 cm wide, 10 cm deep, over a natural cubic spline with 7 knots; the fit
 starts from a flat bed and sees the free-surface level at M = 2, 4, 8 gauges; reports the error
-per knot against M.
+per knot against M. Shifting and (unless --ds) the dynamic stabilizer are off: with the
+stabilizer on, the gradient norm of this case reached 1e6-1e11 (a non-smooth map).
 Each run writes benchmarks/results/inverse_<case>.json and .png with the wall time of each fit.
-Fits run with OPS shifting off (jaxsph.inverse explains why) and the dynamic stabilizer on
-(without it the dam-break front and the coarse sloshing flow push particles through the bed);
-in (a) the gradient at the starting point is checked against central finite differences.
+Fits run with OPS shifting off (jaxsph.inverse explains why); in (a) the dynamic stabilizer is
+on (without it the dam-break front goes through the bed) and the gradient at the starting point
+is checked against central finite differences.
 """
 from __future__ import annotations
 
@@ -126,20 +127,25 @@ def spline_case(args):
     for m in ((2,) if small else (2, 4, 8)):
         xs = np.linspace(20.0 / (2 * m), 20.0 - 20.0 / (2 * m), m)
         sc = scenes.sloshing(width=20.0, depth=10.0, amplitude=1.0, d0=d0, bathymetry=make_bed(jnp.zeros(7)),
-                             gauges=tuple((f"g{i}", float(x)) for i, x in enumerate(xs)), shifting=False)
+                             gauges=tuple((f"g{i}", float(x)) for i, x in enumerate(xs)), shifting=False,
+                             dynamic_stabilizer=args.ds)
         observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()))
         obs = jax.jit(lambda k: observe(k)[1]["gauges"])(truth)
         loss = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.mean((info["gauges"] - obs) ** 2) * 1e2)
         t0 = time.perf_counter()
-        res = inverse.fit(loss, jnp.zeros(7), optimizer="adam", learning_rate=args.lr or 0.1,
-                          iterations=args.iterations, bounds=(-4.0, 4.0), progress=True)
+        try:
+            res = inverse.fit(loss, jnp.zeros(7), optimizer="adam", learning_rate=args.lr or 0.1,
+                              iterations=args.iterations, bounds=(-4.0, 4.0), progress=True)
+        except inverse.FitError as e:
+            rows.append(dict(gauges=m, gauge_x=xs.tolist(), error=str(e), wall_s=time.perf_counter() - t0))
+            continue
         wall = time.perf_counter() - t0
         fitted = np.asarray(res.theta)
         rows.append(dict(gauges=m, gauge_x=xs.tolist(), fitted=fitted.tolist(),
                          error_per_knot=(fitted - np.asarray(truth)).tolist(),
                          rms_error=float(np.sqrt(np.mean((fitted - np.asarray(truth)) ** 2))),
                          loss=res.loss.tolist(), wall_s=wall, iterations=res.iterations))
-    return dict(case="spline", small=small, d0=d0, steps=steps, knots_x=knots_x.tolist(), truth=np.asarray(truth).tolist(),
+    return dict(case="spline", small=small, dynamic_stabilizer=args.ds, d0=d0, steps=steps, knots_x=knots_x.tolist(), truth=np.asarray(truth).tolist(),
                 fits=rows)
 
 
@@ -149,6 +155,7 @@ def main():
     ap.add_argument("--iterations", type=int, default=50)
     ap.add_argument("--lr", type=float, default=None)
     ap.add_argument("--small", action="store_true")
+    ap.add_argument("--ds", action="store_true", help="(b): dynamic stabilizer on (default off: a smooth map)")
     ap.add_argument("--d0", type=float, default=None, help="(a): particle spacing [cm] (default 0.5)")
     ap.add_argument("--results", type=Path, default=RESULTS)
     args = ap.parse_args()
