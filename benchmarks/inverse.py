@@ -5,7 +5,8 @@
   python benchmarks/inverse.py ... --small                 # the suite's smoke size
 
 (a) A dam break (reservoir 6 cm deep, 15 cm long) over a triangular sill 2 cm high between 30
-and 40 cm, gauges 45 and 52 cm downstream of it, d0 = 0.5 cm, 0.4 s. Records from the true sill;
+and 40 cm, gauges 45 and 52 cm downstream of it, d0 = 0.5 cm, records of --t-record s (1 s: the
+front, which runs at about half of 2 sqrt(g H0) here, passes both gauges). Records from the true sill;
 the fit starts from height 1.5 cm, shifted by +2 cm. Target: both within 2 % (position relative
 to the sill length) in at most 50 iterations.
 (b) A sloshing tank 20 cm wide, 10 cm deep, over a natural cubic spline with 7 knots; the fit
@@ -39,7 +40,7 @@ from jaxsph import inverse, scenes  # noqa: E402
 def sill_case(args):
     small = args.small
     d0 = args.d0 or (1.0 if small else 0.5)
-    steps = int(round(0.42 / (3e-4 * d0 / 0.5)))  # 0.42 s: the front passes both gauges
+    steps = int(round(args.t_record / (3e-4 * d0 / 0.5)))
     truth = {"height": 2.0, "shift": 0.0}
 
     def make_bed(theta):
@@ -50,7 +51,7 @@ def sill_case(args):
                               pool_level=0.0, pool_from=60.0, dt=3e-4 * d0 / 0.5, rounding=2.0,
                               gauges=(("A", 45.0), ("B", 52.0)), shifting=False)
     observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()))
-    record = jax.jit(lambda th: observe(th)[1]["gauges"])
+    record = _recorder(observe, truth)
     obs = record(truth)
 
     def misfit(info, s):
@@ -74,6 +75,15 @@ def sill_case(args):
                gradient_check=check, target_met=first_within is not None and first_within <= 50)
     _plot_sill(args, out, sc, make_bed, record, obs, theta0, th)
     return out
+
+
+def _recorder(observe, truth):
+    """theta -> gauge records (steps, G), jitted; the run with the true bed must succeed."""
+    run = jax.jit(lambda th: observe(th)[1])
+    status = int(run(truth)["status"])
+    if status:
+        raise SystemExit(f"the run with the true bed failed: {jaxsph.state.describe(status)}")
+    return lambda th: run(th)["gauges"]
 
 
 def _fd_check(loss, theta, names, eps=1e-6):
@@ -124,14 +134,15 @@ def spline_case(args):
     truth = jnp.asarray([0.0, 1.5, 2.5, 1.0, -1.0, 0.5, 1.5])
     make_bed = lambda k: bm.CubicSpline(jnp.asarray(knots_x), k)
     rows = []
-    for m in ((2,) if small else (2, 4, 8)):
+    for m in ((2,) if small else args.gauges):
         xs = np.linspace(20.0 / (2 * m), 20.0 - 20.0 / (2 * m), m)
         sc = scenes.sloshing(width=20.0, depth=10.0, amplitude=1.0, d0=d0, bathymetry=make_bed(jnp.zeros(7)),
                              gauges=tuple((f"g{i}", float(x)) for i, x in enumerate(xs)), shifting=False,
                              dynamic_stabilizer=args.ds)
-        observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()))
-        obs = jax.jit(lambda k: observe(k)[1]["gauges"])(truth)
-        loss = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.mean((info["gauges"] - obs) ** 2) * 1e2)
+        observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()), capacity_factor=3.0)
+        obs = _recorder(observe, truth)(truth)
+        loss = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.mean((info["gauges"] - obs) ** 2) * 1e2,
+                                       capacity_factor=3.0)
         t0 = time.perf_counter()
         try:
             res = inverse.fit(loss, jnp.zeros(7), optimizer="adam", learning_rate=args.lr or 0.1,
@@ -155,6 +166,8 @@ def main():
     ap.add_argument("--iterations", type=int, default=50)
     ap.add_argument("--lr", type=float, default=None)
     ap.add_argument("--small", action="store_true")
+    ap.add_argument("--gauges", type=int, nargs="+", default=[2, 4, 8], help="(b): gauge counts")
+    ap.add_argument("--t-record", type=float, default=1.0, help="(a): length of the gauge records [s]")
     ap.add_argument("--ds", action="store_true", help="(b): dynamic stabilizer on (default off: a smooth map)")
     ap.add_argument("--d0", type=float, default=None, help="(a): particle spacing [cm] (default 0.5)")
     ap.add_argument("--results", type=Path, default=RESULTS)

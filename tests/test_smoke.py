@@ -59,7 +59,7 @@ def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     row = json.loads((tmp_path / "gradients.json").read_text())["rows"][0]
     assert row["sqrt"]["memory"]["temp_size_in_bytes"] > 0 and row["sqrt"]["ratio_to_forward"] > 0
-    r = run(ROOT / "benchmarks" / "inverse.py", "sill", "--small", "--d0", "2", "--iterations", "1",
+    r = run(ROOT / "benchmarks" / "inverse.py", "sill", "--small", "--d0", "2", "--iterations", "1", "--t-record", "0.3",
             "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     fit = json.loads((tmp_path / "inverse_sill_small.json").read_text())
