@@ -129,7 +129,7 @@ def _plot_sill(args, out, sc, make_bed, rec, obs, theta0, th):
 def spline_case(args):
     small = args.small
     d0 = 2.0 if small else 1.0
-    steps = 100 if small else 300
+    steps = 100 if small else args.steps
     knots_x = np.linspace(0.0, 20.0, 7)
     truth = jnp.asarray([0.0, 1.5, 2.5, 1.0, -1.0, 0.5, 1.5])
     make_bed = lambda k: bm.CubicSpline(jnp.asarray(knots_x), k)
@@ -166,6 +166,7 @@ def main():
     ap.add_argument("--iterations", type=int, default=50)
     ap.add_argument("--lr", type=float, default=None)
     ap.add_argument("--small", action="store_true")
+    ap.add_argument("--steps", type=int, default=300, help="(b): steps of each run (dt 2e-3 s)")
     ap.add_argument("--gauges", type=int, nargs="+", default=[2, 4, 8], help="(b): gauge counts")
     ap.add_argument("--t-record", type=float, default=1.0, help="(a): length of the gauge records [s]")
     ap.add_argument("--ds", action="store_true", help="(b): dynamic stabilizer on (default off: a smooth map)")
