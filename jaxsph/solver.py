@@ -203,6 +203,8 @@ def simulate(config: Config, params: Params, state: st.State, nbrs, n_steps: int
     stepper = jax.checkpoint(body)
     if checkpoint == "step":
         return lax.scan(stepper, (state, nbrs), jnp.arange(n_steps))
+    if isinstance(checkpoint, str) and checkpoint != "sqrt" or isinstance(checkpoint, float):
+        raise ValueError(f"checkpoint must be None, 'step', 'sqrt' or an int >= 1, got {checkpoint!r}")
     k = int(np.ceil(np.sqrt(n_steps))) if checkpoint == "sqrt" else int(checkpoint)
     if k < 1:
         raise ValueError(f"checkpoint must be None, 'step', 'sqrt' or an int >= 1, got {checkpoint!r}")

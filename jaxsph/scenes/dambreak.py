@@ -78,9 +78,8 @@ def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, l
                                                             "config_overrides")}
     args["gauges"] = [list(g) for g in gauges]
     args.update(config_overrides)
-    for k in ("d0", "length", "gate", "h0", "sill_height", "nu", "g", "rho0", "t_end", "output_interval"):
-        if k != "nu":
-            check_positive(k, args[k])
+    for k in ("d0", "length", "gate", "h0", "sill_height", "g", "rho0", "t_end", "output_interval"):
+        check_positive(k, args[k])  # nu >= 0 is checked with the other Params
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
     x0, xc, x1 = (float(v) for v in sill)
