@@ -15,10 +15,11 @@ A run that fails inside the loss (NaN, neighbor overflow, an unconverged PPE, a 
 outside the box: ``aux["status"]``), a NaN loss or gradient, or parameters that the user's
 ``check`` rejects raise ``FitError`` naming the cause and the iteration; no NaN reaches the
 optimizer. Discrete parts of the run (neighbor lists, free-surface flags) are not
-differentiated; OPS shifting and the dynamic stabilizer switch on pair distances and
-free-surface neighborhoods, so fits run with them off (the scenes' ``shifting=False,
-dynamic_stabilizer=False``): tests/test_gradients.py measures agreement with finite differences
-in that setting.
+differentiated. OPS shifting switches on free-surface neighborhoods and normalized normals,
+so fits run with ``shifting=False``; the dynamic stabilizer (a pair-distance switch) is also
+non-smooth, but without it dam-break fronts and coarse flows push particles through the bed, so
+benchmarks/inverse.py keeps it on for the dam break. tests/test_gradients.py measures agreement
+with finite differences with both off.
 """
 from __future__ import annotations
 
@@ -80,30 +81,30 @@ def simulation_loss(scene, n_steps: int, make_bathymetry: Callable, misfit: Call
     return loss
 
 
+def _is_bound(b):
+    return b is None or isinstance(b, tuple)
+
+
+def _map_bounded(f, tree, bounds):
+    """f(x, lo, hi) on each leaf that has bounds (lo, hi); leaves with None stay as they are."""
+    return jax.tree.map(lambda x, b: x if b is None else f(x, *b), tree, bounds, is_leaf=_is_bound)
+
+
 def _to_unbounded(theta, bounds):
-    def f(x, b):
-        if b is None:
-            return x
-        lo, hi = b
+    def logit(x, lo, hi):
         u = jnp.clip((x - lo) / (hi - lo), 1e-9, 1 - 1e-9)
         return jnp.log(u) - jnp.log1p(-u)
 
-    return jax.tree.map(f, theta, bounds, is_leaf=lambda b: b is None or isinstance(b, tuple))
+    return _map_bounded(logit, theta, bounds)
 
 
 def _to_bounded(z, bounds):
-    def f(x, b):
-        if b is None:
-            return x
-        lo, hi = b
-        return lo + (hi - lo) * jax.nn.sigmoid(x)
-
-    return jax.tree.map(f, z, bounds, is_leaf=lambda b: b is None or isinstance(b, tuple))
+    return _map_bounded(lambda x, lo, hi: lo + (hi - lo) * jax.nn.sigmoid(x), z, bounds)
 
 
 def _check_bounds(theta, bounds):
     leaves = jax.tree.leaves(theta)
-    bl = jax.tree.leaves(bounds, is_leaf=lambda b: b is None or isinstance(b, tuple))
+    bl = jax.tree.leaves(bounds, is_leaf=_is_bound)
     if len(bl) != len(leaves):
         raise ValueError(f"bounds must have one entry (None or (lo, hi)) per parameter leaf: "
                          f"{len(leaves)} leaves, {len(bl)} bounds")
