@@ -54,6 +54,11 @@ class Config:
     transformation out (flat bed); min_neighbors / max_cond the correction-matrix guard.
     Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
     surface_offset: Dirichlet value rho0 g max(n_y, 0) d0/2 instead of 0 (jaxsph.pressure).
+    clamp_pressure: negative pressures are set to 0 after the solve (fluid and wall rows), as in
+    MPS/ISPH free-surface practice: without it the divergence and relaxation terms of thin,
+    irregular films (a dam-break front two or three particles deep) give suctions of several
+    rho0 g d0 that pull the front back (front speed 0.4 of 2 sqrt(g H0) instead of 0.84 at
+    d0 = H0 / 6).
     PPE: ppe_solver (krylov.METHODS), ppe_tol (relative residual target), ppe_accept (a larger
     true residual stops the run), ppe_maxiter, ppe_fallback (a method that redoes a solve whose
     true residual exceeds ppe_accept, from where it stopped; None: no second try).
@@ -79,6 +84,7 @@ class Config:
     max_cond: float = 1e6
     free_surface_beta: float = 0.97
     surface_offset: bool = True
+    clamp_pressure: bool = True
     ppe_solver: str = "bicgstab"
     ppe_tol: float = 1e-8
     ppe_accept: float = 1e-6

@@ -6,7 +6,8 @@ One step (paper §2-4, corrected as in METHOD.md):
      Espanol-Revenga (eq. 23) stencils, the transformed Laplacian c_trans . D^ (eq. 17)
   3. <rho>_i and free-surface flags (<rho>_i < beta rho0_ref)
   4. predictor v* = v + dt (nu c_trans . D^ v + g)                       (eqs. 8, 19)
-  5. PPE with relaxation (eq. 11, corrected sign), walls extrapolated     (jaxsph.pressure)
+  5. PPE with relaxation (eq. 11, corrected sign), walls extrapolated     (jaxsph.pressure);
+     negative pressures clamped to 0 (``Config.clamp_pressure``)
   6. corrector v = v* - dt/rho0 J grad^ p (1st-order model or Monaghan eq. 22)   (eq. 10)
   7. XSPH on free-surface particles, dynamic stabilizer
   8. advection d xi/dt = u, d zeta/dt = v - h' u
@@ -111,6 +112,8 @@ def make_step(config: Config):
                                         maxiter=config.ppe_maxiter, fallback=config.ppe_fallback,
                                         accept=config.ppe_accept)
         p_new = sol.x.astype(dtype)
+        if config.clamp_pressure:  # no tension at a free surface (Config.clamp_pressure)
+            p_new = jnp.maximum(p_new, 0.0)
 
         # corrector (eq. 10 with J, METHOD.md §4.3)
         if config.scheme == "2nd-1st":
@@ -125,8 +128,9 @@ def make_step(config: Config):
             du, dv = stabilization.xsph(pr, u1, v1, fluid, config.xsph_eps)
             u1, v1 = jnp.where(free, u1 + du, u1), jnp.where(free, v1 + dv, v1)
         if config.dynamic_stabilizer:
+            normals = stabilization.wall_normals(s.xi, s.zeta, fluid, config.walls)
             dxi, dzeta = stabilization.dynamic_stabilizer(pr, fluid, config.ds_distance * d0,
-                                                          config.ds_kappa, dt)
+                                                          config.ds_kappa, dt, normals)
             u1 = u1 + dxi
             v1 = v1 + dzeta + hp * dxi  # J^-T: back to physical components
 

@@ -21,18 +21,39 @@ def xsph(pr: Pairs, u, v, fluid, eps):
             eps * jnp.sum(wv * (v[pr.idx] - v[:, None]), 1))
 
 
-def dynamic_stabilizer(pr: Pairs, fluid, d_ds, kappa, dt):
+def dynamic_stabilizer(pr: Pairs, fluid, d_ds, kappa, dt, wall_normal):
     """Dynamic stabilizer (Tsuruta, Khayyer, Gotoh 2013; METHOD.md §6.2, reading (a)).
 
-    Pairs closer than d_ds [length] get the relative normal velocity kappa (d_ds - r)/dt that
-    restores d_ds over ~1/kappa steps, split by mass (equal masses: half each; a fixed wall
-    takes none). Returns the (xi, zeta) rate corrections (N,), momentum-conserving for fluid
-    pairs.
+    Fluid pairs closer than d_ds [length] get the relative normal velocity kappa (d_ds - r)/dt
+    that restores d_ds over ~1/kappa steps, half each (equal masses; momentum-conserving).
+    A wall particle j closer than d_ds pushes fluid particle i by the same rate, but along the
+    wall's unit normal n_j only (``wall_normal`` (nx, nz) each (N,), zero on fluid and corner
+    particles) and scaled by n_j . r_ij / r: the wall acts as a smooth plane. Pushing along
+    r_ij instead (a wall taken as one more particle) drains the tangential momentum of anything
+    sliding over the wall lattice: a thin dam-break front was braked by ~1e3 cm/s^2.
+    Returns the (xi, zeta) rate corrections (N,).
     """
-    close = pr.mask & (pr.r < d_ds) & fluid[:, None]
-    du = jnp.where(close, kappa * (d_ds - pr.r) / dt, 0.0)
-    share = jnp.where(fluid[pr.idx], 0.5, 1.0)
-    return (-jnp.sum(share * du * pr.dx / pr.r, 1), -jnp.sum(share * du * pr.dy / pr.r, 1))
+    nx, nz = wall_normal
+    fluid_j = fluid[pr.idx]
+    close = pr.mask & fluid_j & (pr.r < d_ds) & fluid[:, None]
+    du = jnp.where(close, 0.5 * kappa * (d_ds - pr.r) / dt, 0.0)
+    ax, az = -jnp.sum(du * pr.dx / pr.r, 1), -jnp.sum(du * pr.dy / pr.r, 1)
+    njx, njz = nx[pr.idx], nz[pr.idx]
+    sep = -(njx * pr.dx + njz * pr.dy)  # n_j . (r_i - r_j)
+    wall = pr.mask & ~fluid_j & fluid[:, None] & (pr.r < d_ds)
+    push = jnp.where(wall, kappa * (d_ds - pr.r) / dt * jnp.maximum(sep, 0.0) / pr.r, 0.0)
+    return ax + jnp.sum(push * njx, 1), az + jnp.sum(push * njz, 1)
+
+
+def wall_normals(xi, zeta, fluid, walls):
+    """Unit normals (nx, nz) (N,) of the wall lattice in the (xi, zeta) frame, pointing into the
+    tank (xi_min, xi_max, zeta_min = ``walls``); zero on fluid particles and in the corners."""
+    xi_min, xi_max, zeta_min = walls
+    side = jnp.where(xi < xi_min, 1.0, jnp.where(xi > xi_max, -1.0, 0.0))
+    bottom = jnp.where(zeta < zeta_min, 1.0, 0.0)
+    corner = (side != 0) & (bottom != 0)
+    keep = ~fluid & ~corner
+    return jnp.where(keep, side, 0.0), jnp.where(keep, bottom, 0.0)
 
 
 def shifting(pr: Pairs, fluid, free_surface, *, d0, h, coeff, cap, min_neighbors):

@@ -6,15 +6,15 @@ import pytest
 
 import jaxsph
 from jaxsph import io, scenes
-from jaxsph.scenes.dambreak import compare_gauge, front_celerity
+from jaxsph.scenes.dambreak import arrival_time, compare_gauge, front_celerity
 
 
-T_SILL = 0.3
+T_SILL = 1.0
 
 
 @pytest.fixture(scope="module")
 def sill_run(tmp_path_factory):
-    """The paper's flume at d0 = 2 cm (6 reservoir layers) for 0.3 s."""
+    """The paper's flume at d0 = 2 cm (6 reservoir layers) for 1 s (the front passes G1)."""
     sc = scenes.dambreak_sill(d0=2.0, output_interval=0.1)
     out = tmp_path_factory.mktemp("db") / "sill.h5"
     jaxsph.run(sc, t_end=T_SILL, out=out, chunk=100, progress=False)
@@ -40,22 +40,20 @@ def test_sill_scene_volume_walls_and_gauges(sill_run, report):
     assert inside.all()
 
 
-@pytest.mark.xfail(strict=True, reason="known defect (issue 5 note): the dry-bed front runs at about "
-                   "0.3-0.6 of 2 sqrt(g H0) in the dam-break scenes")
-def test_sill_front_speed_matches_the_dambreak_celerity(sill_run, report):
-    """Front advance from the gate against 2 sqrt(g H0) t, over the second half of the run
-    (after the collapse of the column, t > sqrt(H0/g) ~ 0.1 s)."""
+@pytest.mark.xfail(strict=True, reason="known defect (issue 5 note): at d0 = 2 cm the first water reaches "
+                   "G1 at 0.92 s against 0.71 s for 2 sqrt(g H0) (+29 %); the coherent front runs at about 0.35 "
+                   "of 2 sqrt(g H0), only spray runs at 0.85")
+def test_sill_front_reaches_g1_with_the_dambreak_celerity(sill_run, report):
+    """Arrival of the front at G1 (the G1 depth rising 0.02 H0) against the dry-bed dam-break
+    celerity 2 sqrt(g H0) over the 154.5 cm from the gate, within 20 %."""
     sc, out = sill_run
     h0 = 2.0 * round(11.1 / 2.0)  # the lattice reservoir: n d0 deep
-    fronts = []
-    for name in io.snapshot_names(out)[1:]:
-        snap = io.read_snapshot(out, name)
-        res = (snap["kind"] == 0) & (snap["x"] < 480.0)  # the reservoir's water, not the pool
-        fronts.append((float(snap["t"]), float(snap["x"][res].max())))
-    (t1, x1), (t2, x2) = fronts[0], fronts[-1]
-    ratio = (x2 - x1) / (t2 - t1) / front_celerity(980.0, h0)
-    report(f"dambreak_sill d0 = 2 cm: front speed {t1:.2f}-{t2:.2f} s = {ratio:.2f} x 2 sqrt(g H0)")
-    assert abs(ratio - 1) < 0.2
+    g1 = io.read_gauges(out)["G1"]
+    arrival = arrival_time(g1["t"], g1["depth"], 0.02 * h0)
+    expected = (393.5 - 239.0) / front_celerity(980.0, h0)
+    report(f"dambreak_sill d0 = 2 cm: front at G1 at {arrival:.3f} s, 2 sqrt(g H0) gives {expected:.3f} s "
+           f"({arrival / expected - 1:+.0%})")
+    assert abs(arrival / expected - 1) < 0.2
 
 
 def test_cadam_scene_coarse_run(tmp_path, report):
