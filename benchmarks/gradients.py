@@ -45,7 +45,7 @@ def main():
     args = ap.parse_args()
     bed = bm.Sinusoidal(1.0, args.width)
     sc = scenes.sloshing(width=args.width, depth=args.width / 2, amplitude=0.5, d0=args.d0, bathymetry=bed,
-                         gauges=(("a", args.width / 4),), shifting=False, dynamic_stabilizer=False)
+                         gauges=(("a", args.width / 4),), shifting=False, dynamic_stabilizer=False, clamp_pressure=False)
     nbrs = _allocate(solver.search_for(sc.config), sc.state)
     n_part = int(sc.state.xi.size)
     rows = []

@@ -49,7 +49,7 @@ def sill_case(args):
 
     sc = scenes.dambreak_sill(d0=d0, length=60.0, gate=15.0, h0=6.0, sill=(30.0, 35.0, 40.0), sill_height=2.0,
                               pool_level=0.0, pool_from=60.0, dt=3e-4 * d0 / 0.5, rounding=2.0,
-                              gauges=(("A", 45.0), ("B", 52.0)), shifting=False)
+                              gauges=(("A", 45.0), ("B", 52.0)), shifting=False, clamp_pressure=False)
     observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()))
     record = _recorder(observe, truth)
     obs = record(truth)
@@ -137,7 +137,7 @@ def spline_case(args):
     for m in ((2,) if small else args.gauges):
         xs = np.linspace(20.0 / (2 * m), 20.0 - 20.0 / (2 * m), m)
         sc = scenes.sloshing(width=20.0, depth=10.0, amplitude=1.0, d0=d0, bathymetry=make_bed(jnp.zeros(7)),
-                             gauges=tuple((f"g{i}", float(x)) for i, x in enumerate(xs)), shifting=False,
+                             gauges=tuple((f"g{i}", float(x)) for i, x in enumerate(xs)), shifting=False, clamp_pressure=False,
                              dynamic_stabilizer=args.ds)
         observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()), capacity_factor=3.0)
         obs = _recorder(observe, truth)(truth)

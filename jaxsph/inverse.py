@@ -16,7 +16,8 @@ outside the box: ``aux["status"]``), a NaN loss or gradient, or parameters that 
 ``check`` rejects raise ``FitError`` naming the cause and the iteration; no NaN reaches the
 optimizer. Discrete parts of the run (neighbor lists, free-surface flags) are not
 differentiated. OPS shifting switches on free-surface neighborhoods and normalized normals,
-so fits run with ``shifting=False``; the dynamic stabilizer (a pair-distance switch) is also
+so fits run with ``shifting=False`` and ``clamp_pressure=False`` (the pressure clamp's kink
+breaks the finite-difference agreement); the dynamic stabilizer (a pair-distance switch) is also
 non-smooth, but without it dam-break fronts and coarse flows push particles through the bed, so
 benchmarks/inverse.py keeps it on for the dam break. tests/test_gradients.py measures agreement
 with finite differences with both off.

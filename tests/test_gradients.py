@@ -23,7 +23,7 @@ BEDS = {"sinusoidal": bm.Sinusoidal(1.0, 10.0), "sill": bm.TriangularSill(2.0, 5
 def _setup(bed):
     sc = scenes.sloshing(width=10.0, depth=5.0, amplitude=0.5, d0=0.5, bathymetry=bed,
                          gauges=(("a", 2.0), ("b", 7.5)), ppe_tol=1e-12, ppe_maxiter=4000,
-                         shifting=False, dynamic_stabilizer=False)
+                         shifting=False, dynamic_stabilizer=False, clamp_pressure=False)
     nbrs = _allocate(solver.search_for(sc.config), sc.state)
 
     def run(b, checkpoint):
