@@ -57,8 +57,9 @@ class Config:
     clamp_pressure: negative pressures are set to 0 after the solve (fluid and wall rows), as in
     MPS/ISPH free-surface practice: without it the divergence and relaxation terms of thin,
     irregular films (a dam-break front two or three particles deep) give suctions of several
-    rho0 g d0 that pull the front back (front speed 0.4 of 2 sqrt(g H0) instead of 0.84 at
-    d0 = H0 / 6).
+    rho0 g d0 that pull the front back (at d0 = H0 / 6 its leading water stalled at 0.06-0.4
+    of 2 sqrt(g H0) instead of running at 0.84). A kink in the bed gradient: gradient work sets
+    it False (README "Gradients").
     PPE: ppe_solver (krylov.METHODS), ppe_tol (relative residual target), ppe_accept (a larger
     true residual stops the run), ppe_maxiter, ppe_fallback (a method that redoes a solve whose
     true residual exceeds ppe_accept, from where it stopped; None: no second try).
