@@ -72,3 +72,12 @@ def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path):
     runs = json.loads((tmp_path / "cadam.json").read_text())["runs"]
     assert runs[0]["t_reached"] >= 0.1 - 1e-9 and set(runs[0]["gauges"]) == {"G4", "G10", "G13", "G20"}
     assert (tmp_path / "cadam_gauges.png").exists()
+
+
+def test_dambreak_front_benchmark_smoke(tmp_path):
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "dambreak_front.py"), "--d0", "2", "--t-end", "0.1",
+                        "--work", str(tmp_path), "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    res = json.loads((tmp_path / "dambreak_front_d2_t0.1.json").read_text())
+    assert len(res["fronts"]) == 3 and res["fronts"][-1]["leading"] > 239.0
+    assert res["fronts"][-1]["coherent"] <= res["fronts"][-1]["leading"]
