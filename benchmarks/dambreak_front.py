@@ -22,16 +22,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import jaxsph  # noqa: E402
 from common import RESULTS, write  # noqa: E402
 from jaxsph import io, scenes  # noqa: E402
-from jaxsph.scenes.dambreak import arrival_time, front_celerity  # noqa: E402
+from jaxsph.scenes.dambreak import SILL_GAUGES, arrival_time, front_celerity  # noqa: E402
 
-GATE, G1 = 239.0, 393.5
+G1 = dict(SILL_GAUGES)["G1"]
 
 
-def fronts(path, d0):
+def fronts(path, d0, sill_start):
     rows = []
     for name in io.snapshot_names(path):
         s = io.read_snapshot(path, name)
-        res = (s["kind"] == 0) & (s["x"] < 400.0)  # the reservoir's water, not the pool
+        res = (s["kind"] == 0) & (s["x"] < sill_start)  # the reservoir's water, not the pool
         pts = np.c_[s["x"][res], s["y"][res]]
         crowd = np.array([len(n) for n in cKDTree(pts).query_ball_point(pts, 2.0 * d0)])
         rows.append({"t": float(s["t"]), "leading": float(pts[:, 0].max()),
@@ -55,22 +55,24 @@ def main(argv=None):
     t0 = time.perf_counter()
     jaxsph.run(scene, t_end=args.t_end, out=out, chunk=50, progress=False)
     wall = time.perf_counter() - t0
-    h0 = args.d0 * round(11.1 / args.d0)
-    c = front_celerity(980.0, h0)
-    rows = fronts(out, args.d0)
+    p = scene.parameters
+    gate = p["gate"]
+    h0 = args.d0 * round(p["h0"] / args.d0)  # the lattice reservoir
+    c = front_celerity(p["g"], h0)
+    rows = fronts(out, args.d0, p["sill"][0])
     for r in rows:
-        r["ritter"] = GATE + c * r["t"]
+        r["ritter"] = gate + c * r["t"]
     g1 = io.read_gauges(out)["G1"]
     arrival = arrival_time(g1["t"], g1["depth"], 0.02 * h0)
     result = {"d0": args.d0, "t_end": args.t_end, "overrides": extra, "h0_lattice": h0, "celerity": c,
               "wall_s": wall, "particles": int(scene.state.xi.size), "g1_arrival": arrival,
-              "g1_ritter": (G1 - GATE) / c, "fronts": rows}
+              "g1_ritter": (G1 - gate) / c, "fronts": rows}
     write(f"dambreak_front_{tag}", result, args.results)
     last = rows[-1]
     print(f"d0 = {args.d0} cm, t = {last['t']:.2f} s: coherent front advance "
-          f"{(last['coherent'] - GATE) / (c * last['t']):.2f}, leading water "
-          f"{(last['leading'] - GATE) / (c * last['t']):.2f} of Ritter's; G1 arrival {arrival:.3f} s "
-          f"(Ritter {(G1 - GATE) / c:.3f} s); {wall:.0f} s wall")
+          f"{(last['coherent'] - gate) / (c * last['t']):.2f}, leading water "
+          f"{(last['leading'] - gate) / (c * last['t']):.2f} of Ritter's; G1 arrival {arrival:.3f} s "
+          f"(Ritter {(G1 - gate) / c:.3f} s); {wall:.0f} s wall")
     return 0
 
 
