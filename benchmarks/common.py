@@ -40,6 +40,14 @@ def timeit(fn, *args, repeats=5):
     return first, best
 
 
+def compile_estimate(timings) -> float | None:
+    """Compile time [s] from a run's chunk wall times (``jaxsph.run(..., timings=[])``): the first
+    call minus the median of the rest."""
+    import statistics
+
+    return float(timings[0] - statistics.median(timings[1:])) if len(timings) > 1 else None
+
+
 def write(name: str, payload: dict, out_dir: Path = RESULTS) -> Path:
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / f"{name}.json"

@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np
 
-from common import RESULTS, machine, timeit, write
+from common import RESULTS, compile_estimate, machine, timeit, write
 
 import jaxsph
 from jaxsph import io, plotting, scenes
@@ -44,15 +44,16 @@ def one_run(scheme, rsin, d0, t_end, work: Path, extra: dict):
     scene = scenes.hydrostatic(rsin=rsin, d0=d0, scheme=scheme, output_interval=max(t_end / 10, 1e-3), **extra)
     h5 = work / f"{tag(scheme, rsin, d0, t_end, extra)}.h5"
     resume = h5.exists() and len(io.snapshot_names(h5)) > 1
-    t0 = time.perf_counter()
+    t0, timings = time.perf_counter(), []
     res = dict(scheme=scheme, rsin=rsin, d0=d0, t_end=t_end, particles=int(scene.state.xi.size),
                fluid=int((np.asarray(scene.state.kind) == 0).sum()), dt=scene.params.dt, extra=extra)
     try:
-        jaxsph.run(scene, t_end, h5, resume=resume, chunk=200)
+        jaxsph.run(scene, t_end, h5, resume=resume, chunk=200, timings=timings)
         res.update(stable=True, diagnosis="ok")
     except jaxsph.SimulationError as e:
         res.update(stable=False, diagnosis=str(e))
     res["wall_s_this_session"] = time.perf_counter() - t0
+    res["compile_s"] = compile_estimate(timings)
     snap = io.read_snapshot(h5)
     f = snap["kind"] == 0
     res["t_reached"] = float(snap["t"])

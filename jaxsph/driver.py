@@ -67,7 +67,7 @@ def _state_from_snapshot(snap, like: st.State) -> st.State:
 
 
 def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=False, progress=True,
-        max_reallocations=4):
+        max_reallocations=4, timings=None):
     """Runs a scene to ``t_end`` [s], writing HDF5 snapshots to ``out``; returns the final State.
 
     Args:
@@ -78,6 +78,8 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
       output_interval: snapshot interval [s] (default: the scene's).
       resume: continue from the last snapshot in ``out``.
       progress: print one line per snapshot to stderr.
+      timings: a list to which the wall time [s] of every chunk call is appended (the first
+        includes compilation: first - median of the rest estimates the compile time).
     Raises:
       SimulationError on NaN, PPE non-convergence, wall penetration, a particle leaving the box or
       an overflow that re-allocation cannot fix; the last good state is then the file's last
@@ -113,9 +115,12 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
     wall0 = time.perf_counter()
     reallocations = 0
     while float(s.t) < t_end - 1e-12:
+        t_chunk = time.perf_counter()
         nbrs = _rebuild_jit(search, s, nbrs)
         (s1, nb1), info = simulate_jit(config, params, s, nbrs, chunk, jnp.asarray(t_end, s.t.dtype))
         status = int(s1.status)
+        if timings is not None:
+            timings.append(time.perf_counter() - t_chunk)
         if status & st.NEIGHBOR_OVERFLOW:  # dropped pairs may have caused the other bits too
             reallocations += 1
             if reallocations > max_reallocations:

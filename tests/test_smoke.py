@@ -81,3 +81,18 @@ def test_dambreak_front_benchmark_smoke(tmp_path):
     res = json.loads((tmp_path / "dambreak_front_d2_t0.1.json").read_text())
     assert len(res["fronts"]) == 3 and res["fronts"][-1]["leading"] > 239.0
     assert res["fronts"][-1]["coherent"] <= res["fronts"][-1]["leading"]
+
+
+def test_speed_accuracy_benchmark_smoke(tmp_path):
+    run = lambda *a: subprocess.run([sys.executable, str(ROOT / "benchmarks" / "speed_accuracy.py"), *map(str, a)],
+                                    capture_output=True, text=True, timeout=600)
+    r = run("run", "--case", "hydrostatic", "--d0", "2.5", "--t-end", "0.005", "--schemes", "2nd-1st",
+            "--dt-modes", "adaptive", "--work", tmp_path / "runs", "--results", tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    point = json.loads((tmp_path / "speed_accuracy" / "hydrostatic_2nd-1st_d2.5_adaptive.json").read_text())
+    assert point["extra"]["adaptive_dt"] and point["steps"] > 0 and 0 < point["error"] < 0.1
+    r = run("chart", "--results", tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    summary = json.loads((tmp_path / "speed_accuracy.json").read_text())
+    assert summary["hydrostatic"]["front"] == [["2nd-1st", 2.5, "adaptive"]]
+    assert (tmp_path / "speed_accuracy_hydrostatic.png").exists()

@@ -1,0 +1,159 @@
+"""Accuracy against cost: error (log) against wall time here (log), both schemes, three
+resolutions, the fixed (paper's) time step and the adaptive one, for two cases:
+
+  hydrostatic  the §5.1 tank, R = 6 cm, t = 1 s: relative L2 error of the fluid pressure
+               against rho g (H - y)
+  cadam        the CADAM dam break over the bump, 40 s: RMSE / H0 at G4, G10, G13, G20
+               (mean of the four) against the measured records
+
+  python benchmarks/speed_accuracy.py run --case hydrostatic [--d0 2.5 1.6667 1] [--dt-modes fixed adaptive]
+  python benchmarks/speed_accuracy.py run --case cadam [--d0 0.15 0.1 0.075] [--schemes 2nd-1st]
+  python benchmarks/speed_accuracy.py chart      # speed_accuracy.json + speed_accuracy_<case>.png
+
+"adaptive" is Config.adaptive_dt (Courant 0.2 on the fastest fluid particle, viscous and force
+limits) with its upper bound ``--adaptive-factor`` (default 4) times the fixed step. Every point
+is resumable (HDF5 in --work) and writes its JSON under results/speed_accuracy/ as soon as it
+ends, so several processes may share the grid (give them disjoint --d0/--schemes lists). The
+CADAM points share their work folder with benchmarks/cadam.py, so the fixed-dt ones are the
+validation runs themselves.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import cadam  # noqa: E402
+import hydrostatic  # noqa: E402
+from common import RESULTS, machine, write  # noqa: E402
+from jaxsph import io, scenes  # noqa: E402
+
+POINTS = RESULTS / "speed_accuracy"
+CASES = {  # case: (default resolutions, t_end, error label)
+    "hydrostatic": ((2.5, 50 / 30, 1.0), 1.0, "pressure L2 error (relative), R = 6 cm, t = 1 s"),
+    "cadam": ((0.15, 0.1, 0.075), 40.0, "gauge RMSE / H0, mean of G4, G10, G13, G20, 40 s"),
+}
+RSIN = 6.0
+
+
+def extra_for(case, mode, d0, factor) -> dict:
+    if mode == "fixed":
+        return {}
+    make = scenes.hydrostatic if case == "hydrostatic" else scenes.cadam_bump
+    return {"adaptive_dt": True, "dt": factor * make(d0=d0).params.dt}
+
+
+def point_path(case, scheme, d0, mode) -> Path:
+    return POINTS / f"{case}_{scheme}_d{d0:.4g}_{mode}.json"
+
+
+def run_point(case, scheme, d0, mode, args) -> dict:
+    t_end = args.t_end or CASES[case][1]
+    extra = extra_for(case, mode, d0, args.adaptive_factor)
+    work = Path(args.work) / case
+    work.mkdir(parents=True, exist_ok=True)
+    if case == "hydrostatic":
+        r = hydrostatic.one_run(scheme, RSIN, d0, t_end, work, extra)
+        h5 = Path(r["h5"])
+        point = dict(error=r["l2"], stable=r["stable"], diagnosis=r["diagnosis"], wall_s=r["wall_s_this_session"],
+                     compile_s=r["compile_s"], particles=r["particles"], t_reached=r["t_reached"])
+    else:
+        meta = cadam.run_point(scheme, d0, t_end, Path(args.cadam_work), extra)
+        h5 = Path(args.cadam_work) / f"{cadam.tag(scheme, d0, extra)}.h5"
+        g, data = io.read_gauges(h5), scenes.cadam_data()
+        per = {n: cadam.compare_gauge(g[n]["t"], g[n]["depth"], data[n]["t"], data[n]["depth"], 0.75)
+               for n in data if n in g}
+        point = dict(error=sum(v["nrmse"] for v in per.values()) / len(per), gauges=per,
+                     stable=meta["diagnosis"] == "ok", diagnosis=meta["diagnosis"], wall_s=meta["wall_s"],
+                     compile_s=meta.get("compile_s"), particles=meta["particles"])
+        point["t_reached"] = float(io.read_snapshot(h5)["t"])
+    d = io.read_diagnostics(h5)
+    point.update(case=case, scheme=scheme, d0=d0, dt_mode=mode, extra=extra, t_end=t_end,
+                 steps=int(d["step"][-1]) if d["step"].size else 0,
+                 ppe_iterations_mean=float(d["ppe_iterations"].mean()) if d["step"].size else None,
+                 machine=machine(), command=" ".join(sys.argv))
+    return point
+
+
+def run(args):
+    POINTS.mkdir(parents=True, exist_ok=True)
+    for d0 in args.d0 or CASES[args.case][0]:
+        for mode in args.dt_modes:
+            for scheme in args.schemes:
+                path = point_path(args.case, scheme, d0, mode)
+                if path.exists() and not args.redo:
+                    continue
+                p = run_point(args.case, scheme, d0, mode, args)
+                path.write_text(json.dumps(p, indent=2))
+                print(json.dumps({k: p[k] for k in ("case", "scheme", "d0", "dt_mode", "error", "wall_s", "steps",
+                                                    "stable")}), flush=True)
+
+
+def front(points):
+    """The points no other point beats in both error and wall time (the Pareto front)."""
+    ok = [p for p in points if p["stable"] and math.isfinite(p["error"])]
+    return [p for p in ok if not any(q["error"] <= p["error"] and q["wall_s"] <= p["wall_s"] and q is not p
+                                     and (q["error"] < p["error"] or q["wall_s"] < p["wall_s"]) for q in ok)]
+
+
+def chart(args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    summary = {}
+    for case, (_, t_end, label) in CASES.items():
+        points = [json.loads(p.read_text()) for p in sorted(POINTS.glob(f"{case}_*.json"))]
+        if not points:
+            continue
+        best = front(points)
+        fig, ax = plt.subplots(figsize=(6.4, 4.4))
+        for p in points:
+            colour = "C0" if p["scheme"] == "2nd-1st" else "C3"
+            marker = "o" if p["dt_mode"] == "fixed" else "s"
+            ax.plot(p["wall_s"], p["error"], marker, color=colour, mfc=colour if p["stable"] else "none", ms=7)
+            ax.annotate(f"{p['d0']:.3g}" + ("" if p["stable"] else " (stopped)"), (p["wall_s"], p["error"]),
+                        textcoords="offset points", xytext=(5, 3), fontsize=7)
+        f = sorted(best, key=lambda p: p["wall_s"])
+        ax.plot([p["wall_s"] for p in f], [p["error"] for p in f], "k:", lw=1, label="front")
+        for scheme, colour in (("2nd-1st", "C0"), ("0th-0th", "C3")):
+            ax.plot([], [], "o", color=colour, label=scheme)
+        ax.plot([], [], "ko", mfc="none", label="fixed dt (o) / adaptive (s); open = stopped")
+        ax.set(xscale="log", yscale="log", xlabel="wall time here [s]", ylabel=label,
+               title=f"{case}: accuracy against cost (labels: d0)")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(RESULTS / f"speed_accuracy_{case}.png", dpi=120)
+        summary[case] = {"points": points, "front": [(p["scheme"], p["d0"], p["dt_mode"]) for p in f]}
+        for p in sorted(points, key=lambda p: (p["scheme"], p["dt_mode"], -p["d0"])):
+            print(case, p["scheme"], f"d0 {p['d0']:.3g}", p["dt_mode"], f"N {p['particles']}", f"steps {p['steps']}",
+                  f"wall {p['wall_s']:.0f} s", f"compile {p['compile_s'] or float('nan'):.0f} s",
+                  f"error {p['error']:.4g}", "" if p["stable"] else "STOPPED", "FRONT" if p in best else "")
+    print(write("speed_accuracy", summary, RESULTS))
+
+
+def main():
+    global RESULTS, POINTS
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("mode", choices=("run", "chart"))
+    ap.add_argument("--case", choices=tuple(CASES), default="hydrostatic")
+    ap.add_argument("--d0", type=float, nargs="+", default=None)
+    ap.add_argument("--schemes", nargs="+", default=["2nd-1st", "0th-0th"])
+    ap.add_argument("--dt-modes", nargs="+", choices=("fixed", "adaptive"), default=["fixed", "adaptive"])
+    ap.add_argument("--adaptive-factor", type=float, default=4.0)
+    ap.add_argument("--t-end", type=float, default=None, help="override the case's end time [s] (smoke runs)")
+    ap.add_argument("--redo", action="store_true", help="rerun points whose JSON exists")
+    ap.add_argument("--results", type=Path, default=RESULTS, help="where JSON and PNG go")
+    ap.add_argument("--work", default="/work/jaxsph_runs/speed_accuracy")
+    ap.add_argument("--cadam-work", default="/work/jaxsph_runs/cadam_v2")
+    args = ap.parse_args()
+    RESULTS, POINTS = args.results, args.results / "speed_accuracy"
+    run(args) if args.mode == "run" else chart(args)
+
+
+if __name__ == "__main__":
+    main()
