@@ -82,25 +82,71 @@ def report(args):
                     gauges={n: compare_gauge(g[n]["t"], g[n]["depth"], data[n]["t"], data[n]["depth"], h0)
                             for n in data if n in g})
         meta["name"] = side.stem
+        meta.setdefault("extra", {})
         rows.append((meta, g))
+    base = [(m, g) for m, g in rows if not m["extra"]]  # fixed dt, default rounding
+    gauge_figure(plt, data, base, out / "cadam_gauges.png", lambda m: f"{m['scheme']} d0 = {m['d0']:g} m")
+    study = rounding_study(rows)
+    for scheme, d0 in sorted({(r["scheme"], r["d0"]) for r in study}):
+        group = [(m, g) for m, g in rows if m["scheme"] == scheme and m["d0"] == d0 and set(m["extra"]) <= {"rounding"}]
+        gauge_figure(plt, data, sorted(group, key=lambda mg: rounding_of(mg[0])),
+                     out / f"cadam_rounding_{scheme}_d{d0:g}.png", lambda m: f"rounding {rounding_of(m):g} m")
+    path = write("cadam", {"runs": [m for m, _ in rows], "rounding_study": study}, out)
+    for meta, _ in rows:
+        print(meta["name"], f"t {meta['t_reached']:.2f} s", f"wall {meta['wall_s']:.0f} s",
+              {n: (round(v["nrmse"], 4), round(v["arrival_error"], 3)) for n, v in meta["gauges"].items()})
+    for r in study:
+        print("rounding", r["scheme"], r["d0"], r["rounding"], {n: round(v, 4) for n, v in r["rms_change"].items()})
+    print(path)
+
+
+def rounding_of(meta) -> float:
+    """The half-width [m] of the kink rounding of a run (the scene's default is 4 d0)."""
+    return float(meta["extra"].get("rounding", 4 * meta["d0"]))
+
+
+def rounding_study(rows) -> list:
+    """For runs that differ from a default run (same scheme, d0, fixed dt) only in the rounding
+    width: the RMS change of each gauge's depth record against the default run, / H0, over the
+    times both cover, beside the run's own nRMSE against the data."""
+    out = []
+    for m, g in rows:
+        if set(m["extra"]) != {"rounding"}:
+            continue
+        ref = next(((mb, gb) for mb, gb in rows if not mb["extra"] and mb["scheme"] == m["scheme"]
+                    and mb["d0"] == m["d0"]), None)
+        if ref is None:
+            continue
+        change = {}
+        for n in g:
+            t_hi = min(g[n]["t"][-1], ref[1][n]["t"][-1])
+            t = ref[1][n]["t"][ref[1][n]["t"] <= t_hi]
+            diff = np.interp(t, g[n]["t"], g[n]["depth"]) - ref[1][n]["depth"][: t.size]
+            change[n] = float(np.sqrt(np.mean(diff**2)) / 0.75)
+        out.append(dict(scheme=m["scheme"], d0=m["d0"], rounding=rounding_of(m), default_rounding=rounding_of(ref[0]),
+                        t_compared=float(min(m["t_reached"], ref[0]["t_reached"])), rms_change=change,
+                        nrmse={n: v["nrmse"] for n, v in m["gauges"].items()},
+                        nrmse_default={n: v["nrmse"] for n, v in ref[0]["gauges"].items()},
+                        arrival_error={n: v["arrival_error"] for n, v in m["gauges"].items()}))
+    return out
+
+
+def gauge_figure(plt, data, runs, path, label):
+    """Depth at each gauge against time: the measured record and one line per run."""
     fig, axes = plt.subplots(len(data), 1, figsize=(8, 2.4 * len(data)), sharex=True)
     for ax, (n, ref) in zip(axes, data.items()):
         ax.plot(ref["t"], ref["depth"], "k.", ms=3, label="experiment (CADAM, digitized)")
-        for meta, g in rows:
+        for meta, g in runs:
             if n in g:
-                ax.plot(g[n]["t"], g[n]["depth"], lw=1, label=f"{meta['scheme']} d0 = {meta['d0']:g} m")
+                ax.plot(g[n]["t"], g[n]["depth"], lw=1, label=label(meta))
         ax.set_ylabel(f"{n} depth [m]")
         ax.text(0.01, 0.85, f"{n}: x = {ref['x']} m", transform=ax.transAxes)
     axes[0].legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("t [s]")
     fig.tight_layout()
-    out.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out / "cadam_gauges.png", dpi=120)
-    path = write("cadam", {"runs": [m for m, _ in rows]}, out)
-    for meta, _ in rows:
-        print(meta["name"], f"t {meta['t_reached']:.2f} s", f"wall {meta['wall_s']:.0f} s",
-              {n: (round(v["nrmse"], 4), round(v["arrival_error"], 3)) for n, v in meta["gauges"].items()})
-    print(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
 def main():
