@@ -7,7 +7,8 @@
 (a) A dam break (reservoir 6 cm deep, 15 cm long) over a triangular sill 2 cm high between 30
 and 40 cm, gauges 45 and 52 cm downstream of it, d0 = 0.5 cm, records of --t-record s (1 s: the
 front, which runs at about half of 2 sqrt(g H0) here, passes both gauges). Records from the true sill;
-the fit starts from height 1.5 cm, shifted by +2 cm. Target: both within 2 % (position relative
+the fit starts from height 1.5 cm, shifted by +2 cm. With --pool L the bed downstream of the gate
+holds still water L cm deep, so a bore runs over the sill instead of a dry-bed front. Target: both within 2 % (position relative
 to the sill length) in at most 50 iterations.
 (b) A sloshing tank 20 cm wide, 10 cm deep, over a natural cubic spline with 7 knots; the fit
 starts from a flat bed and sees the free-surface level at M = 2, 4, 8 gauges; reports the error
@@ -47,8 +48,9 @@ def sill_case(args):
         s = theta["shift"]
         return bm.TriangularSill(30.0 + s, 35.0 + s, 40.0 + s, theta["height"], 2.0)
 
+    wet = args.pool > 0  # a pool downstream of the gate: a bore instead of a dry-bed front
     sc = scenes.dambreak_sill(d0=d0, length=60.0, gate=15.0, h0=6.0, sill=(30.0, 35.0, 40.0), sill_height=2.0,
-                              pool_level=0.0, pool_from=60.0, dt=3e-4 * d0 / 0.5, rounding=2.0,
+                              pool_level=args.pool, pool_from=15.0 if wet else 60.0, dt=3e-4 * d0 / 0.5, rounding=2.0,
                               gauges=(("A", 45.0), ("B", 52.0)), shifting=False, clamp_pressure=False)
     observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()))
     record = _recorder(observe, truth)
@@ -69,7 +71,7 @@ def sill_case(args):
     err = {"height": abs(th["height"] - 2.0) / 2.0, "shift": abs(th["shift"]) / 10.0}
     hist = [{k: float(v) for k, v in t.items()} for t in res.thetas]
     first_within = next((i for i, t in enumerate(hist) if abs(t["height"] - 2) / 2 <= 0.02 and abs(t["shift"]) / 10 <= 0.02), None)
-    out = dict(case="sill", small=small, d0=d0, steps=steps, particles=int(sc.state.xi.size), truth=truth,
+    out = dict(case="sill", small=small, d0=d0, pool_level=args.pool, t_record=args.t_record, steps=steps, particles=int(sc.state.xi.size), truth=truth,
                start=theta0, fitted=th, relative_error=err, first_iteration_within_2pct=first_within,
                loss=res.loss.tolist(), thetas=hist, wall_s=wall, s_per_iteration=wall / max(res.iterations, 1),
                gradient_check=check, target_met=first_within is not None and first_within <= 50)
@@ -101,6 +103,10 @@ def _fd_check(loss, theta, names, eps=1e-6):
     return out
 
 
+def tag_of(args) -> str:
+    return ("_small" if args.small else f"_d{args.d0:g}" if args.d0 else "") + (f"_pool{args.pool:g}" if args.pool else "")
+
+
 def _plot_sill(args, out, sc, make_bed, rec, obs, theta0, th):
     import matplotlib
 
@@ -122,8 +128,7 @@ def _plot_sill(args, out, sc, make_bed, rec, obs, theta0, th):
                    label="fitted" if i == 0 else None)
     ax[2].set_xlabel("t [s]"); ax[2].set_ylabel("gauge depth [cm]"); ax[2].legend(fontsize=7)
     fig.tight_layout()
-    tag = "_small" if args.small else f"_d{args.d0:g}" if args.d0 else ""
-    fig.savefig(Path(args.results) / f"inverse_sill{tag}.png", dpi=110)
+    fig.savefig(Path(args.results) / f"inverse_sill{tag_of(args)}.png", dpi=110)
 
 
 def spline_case(args):
@@ -169,14 +174,15 @@ def main():
     ap.add_argument("--steps", type=int, default=300, help="(b): steps of each run (dt 2e-3 s)")
     ap.add_argument("--gauges", type=int, nargs="+", default=[2, 4, 8], help="(b): gauge counts")
     ap.add_argument("--t-record", type=float, default=1.0, help="(a): length of the gauge records [s]")
+    ap.add_argument("--pool", type=float, default=0.0,
+                    help="(a): still-water level downstream of the gate [cm] (0: dry bed)")
     ap.add_argument("--ds", action="store_true", help="(b): dynamic stabilizer on (default off: a smooth map)")
     ap.add_argument("--d0", type=float, default=None, help="(a): particle spacing [cm] (default 0.5)")
     ap.add_argument("--results", type=Path, default=RESULTS)
     args = ap.parse_args()
     Path(args.results).mkdir(parents=True, exist_ok=True)
     out = sill_case(args) if args.case == "sill" else spline_case(args)
-    tag = "_small" if args.small else f"_d{args.d0:g}" if args.d0 else ""
-    path = write(f"inverse_{args.case}{tag}", out, Path(args.results))
+    path = write(f"inverse_{args.case}{tag_of(args)}", out, Path(args.results))
     print(path)
 
 
