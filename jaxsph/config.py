@@ -18,6 +18,7 @@ from .bathymetry import Bathymetry
 
 SCHEMES = ("2nd-1st", "0th-0th")  # paper Table 1
 DTYPES = ("float64", "float32")
+DS_MODES = ("velocity", "contact")  # where the dynamic stabilizer's correction goes
 
 
 class Params(NamedTuple):
@@ -64,7 +65,13 @@ class Config:
     true residual stops the run), ppe_maxiter, ppe_fallback (a method that redoes a solve whose
     true residual exceeds ppe_accept, from where it stopped; None: no second try).
     Stabilizers (METHOD.md §6), each switchable: xsph / xsph_eps (free-surface particles only);
-    dynamic_stabilizer / ds_distance (x d0) / ds_kappa; shifting / shifting_coeff (D = A h^2) /
+    dynamic_stabilizer / ds_distance (x d0) / ds_kappa / ds_mode: "velocity" keeps the DS
+    correction in the particle velocity (Tsuruta et al.; the default); "contact" only moves the
+    particles by dt times it and removes the approach velocity of close pairs and the velocity
+    into the wall (``stabilization.contact``). In a gradient the velocity mode makes each close
+    pair an undamped spring of the tangent map (stiffness kappa / dt^2, eigenvalues on the unit
+    circle) that the pair switch pumps: the adjoint grows exponentially (benchmarks/README.md,
+    "Why long-run gradients explode"); shifting / shifting_coeff (D = A h^2) /
     shifting_cap (x d0 per step).
     Time step: adaptive_dt with courant (|v| dt / d0 <= courant) and the viscous and force limits;
     dt_min a floor below which the run stops.
@@ -96,6 +103,7 @@ class Config:
     dynamic_stabilizer: bool = True
     ds_distance: float = 0.9
     ds_kappa: float = 0.2
+    ds_mode: str = "velocity"
     shifting: bool = True
     shifting_coeff: float = 0.2
     shifting_cap: float = 0.1
@@ -118,6 +126,8 @@ class Config:
             raise ValueError(f"Config.ppe_solver must be one of {METHODS}, got {self.ppe_solver!r}")
         if self.ppe_fallback is not None and self.ppe_fallback not in METHODS:
             raise ValueError(f"Config.ppe_fallback must be None or one of {METHODS}, got {self.ppe_fallback!r}")
+        if self.ds_mode not in DS_MODES:
+            raise ValueError(f"Config.ds_mode must be one of {DS_MODES}, got {self.ds_mode!r}")
         if self.dtype not in DTYPES:
             raise ValueError(f"Config.dtype must be one of {DTYPES}, got {self.dtype!r}")
         if not 0 < self.free_surface_beta < 1:

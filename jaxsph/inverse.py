@@ -63,14 +63,15 @@ def simulation_loss(scene, n_steps: int, make_bathymetry: Callable, misfit: Call
 
     misfit(info, state) -> scalar, with info the per-step records of ``solver.simulate``
     (``info["gauges"]`` (n_steps, G) depths at the scene's gauges) and state the final state.
-    The neighbor list is allocated once, with capacity_factor times the initial occupancy;
-    an overflow during a run shows in aux["status"] (and makes ``fit`` stop).
+    The neighbor list is allocated once, with capacity_factor times the initial occupancy (and
+    as many extra slots per cell of its cell list); an overflow during a run shows in aux["status"] (and makes ``fit`` stop).
     """
-    from .driver import _allocate
-
     search = solver.search_for(scene.config)
-    probe = _allocate(search, scene.state)
-    nbrs = _allocate(search, scene.state, capacity=int(np.ceil(capacity_factor * probe.max_occupancy)))
+    probe = search.allocate(scene.state.xi, scene.state.zeta)
+    # extra slots in the neighbor rows *and* in the cells of the cell list (jax-md adds
+    # extra_capacity to both): particles that bunch up in a cell overflow it otherwise
+    extra = int(np.ceil((capacity_factor - 1.0) * probe.max_occupancy))
+    nbrs = search.allocate(scene.state.xi, scene.state.zeta, extra_capacity=extra)
 
     def loss(theta):
         b = make_bathymetry(theta)

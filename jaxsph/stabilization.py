@@ -45,6 +45,33 @@ def dynamic_stabilizer(pr: Pairs, fluid, d_ds, kappa, dt, wall_normal):
     return ax + jnp.sum(push * njx, 1), az + jnp.sum(push * njz, 1)
 
 
+def contact(pr: Pairs, rate_xi, rate_zeta, fluid, d_ds, wall_normal):
+    """Inelastic contact of close pairs (the velocity half of ``Config.ds_mode="contact"``).
+
+    Fluid pairs closer than d_ds [length] lose their approach velocity (v_j - v_i) . e_ij < 0,
+    half each (momentum-conserving); a fluid particle closer than d_ds to wall particles loses its
+    velocity into the wall along their mean normal. A projection, so its tangent map does not
+    amplify (the velocity-mode DS makes each close pair an undamped spring of the tangent map).
+    rate_xi, rate_zeta (N,): (xi, zeta) position rates. Returns their corrections (N,).
+    """
+    nx, nz = wall_normal
+    fluid_j = fluid[pr.idx]
+    ex, ez = pr.dx / pr.r, pr.dy / pr.r  # unit vector from i to j
+    close = pr.mask & fluid_j & fluid[:, None] & (pr.r < d_ds)
+    vn = (rate_xi[pr.idx] - rate_xi[:, None]) * ex + (rate_zeta[pr.idx] - rate_zeta[:, None]) * ez
+    a = jnp.where(close, 0.5 * jnp.minimum(vn, 0.0), 0.0)
+    dxi, dzeta = jnp.sum(a * ex, 1), jnp.sum(a * ez, 1)
+    sep = -(nx[pr.idx] * pr.dx + nz[pr.idx] * pr.dy)
+    wall = pr.mask & ~fluid_j & fluid[:, None] & (pr.r < d_ds)
+    weight = jnp.where(wall, jnp.maximum(sep, 0.0) / pr.r, 0.0)
+    wx, wz = jnp.sum(weight * nx[pr.idx], 1), jnp.sum(weight * nz[pr.idx], 1)
+    norm = kernels.safe_hypot(wx, wz)
+    on = norm > 0
+    wx, wz = jnp.where(on, wx / jnp.where(on, norm, 1.0), 0.0), jnp.where(on, wz / jnp.where(on, norm, 1.0), 0.0)
+    into = jnp.minimum(rate_xi * wx + rate_zeta * wz, 0.0)
+    return dxi - into * wx, dzeta - into * wz
+
+
 def wall_normals(xi, zeta, fluid, walls):
     """Unit normals (nx, nz) (N,) of the wall lattice in the (xi, zeta) frame, pointing into the
     tank (xi_min, xi_max, zeta_min = ``walls``); zero on fluid particles and in the corners."""

@@ -109,6 +109,7 @@ def test_both_schemes_run(report):
     (dict(nu=-1.0), "Params.nu must be >= 0"),
     (dict(d0=0.3), "width = 50.0 must be a multiple of d0"),
     (dict(ppe_solver="lu"), "ppe_solver must be one of"),
+    (dict(ds_mode="spring"), "ds_mode must be one of"),
     (dict(transform=False), "a curved bed needs the transformation"),
     (dict(h_over_d0=1.6), "reaches past the 3 wall layers"),
 ])

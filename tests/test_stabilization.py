@@ -45,3 +45,31 @@ def test_wall_push_is_normal_to_the_wall_and_fluid_pairs_conserve_momentum():
     np.testing.assert_allclose(dzeta[k + 1] + dzeta[k + 2], 0.0, atol=1e-9)
     assert dxi[k + 1] < 0 < dxi[k + 2]
     assert np.all(dxi[:k] == 0) and np.all(dzeta[:k] == 0)
+
+
+def test_contact_removes_only_approach_velocity():
+    # the same layout: a particle near the wall moving into it and along it; a close fluid pair
+    # approaching each other; a distant pair approaching (out of range: untouched)
+    wx, wy = lattice(12, 3, y0=-2.5)
+    fx = np.array([5.3, 8.0, 8.7, 2.0, 4.0])
+    fy = np.array([0.35, 2.0, 2.1, 4.0, 4.0])
+    x, y = np.r_[wx, fx], np.r_[wy, fy]
+    k = wx.size
+    fluid = jnp.asarray(np.r_[np.zeros(k, bool), np.ones(5, bool)])
+    u = np.zeros(x.size)
+    v = np.zeros(x.size)
+    u[k:], v[k:] = [3.0, 1.0, -1.0, 1.0, -1.0], [-2.0, 0.5, 0.5, 0.0, 0.0]
+    pr = dense_pairs(x, y)
+    normals = stabilization.wall_normals(jnp.asarray(x), jnp.asarray(y), fluid, (0.0, 12.0, 0.0))
+    du, dv = (np.asarray(a) for a in stabilization.contact(pr, jnp.asarray(u), jnp.asarray(v), fluid, 0.9 * D0, normals))
+    np.testing.assert_allclose([du[k], dv[k]], [0.0, 2.0], atol=1e-12)  # into-wall part gone, sliding kept
+    e = np.array([0.7, 0.1]) / np.hypot(0.7, 0.1)
+    rel = np.array([u[k + 2] - u[k + 1], v[k + 2] - v[k + 1]])
+    new = rel + np.array([du[k + 2] - du[k + 1], dv[k + 2] - dv[k + 1]])
+    np.testing.assert_allclose(new @ e, 0.0, atol=1e-12)  # the pair no longer approaches
+    np.testing.assert_allclose(new - (new @ e) * e, rel - (rel @ e) * e, atol=1e-12)  # shear kept
+    np.testing.assert_allclose([du[k + 1] + du[k + 2], dv[k + 1] + dv[k + 2]], 0.0, atol=1e-12)  # momentum
+    assert np.all(du[k + 3:] == 0) and np.all(dv[k + 3:] == 0) and np.all(du[:k] == 0)
+    v[k] = 2.0  # leaving the wall: untouched
+    du, dv = (np.asarray(a) for a in stabilization.contact(pr, jnp.asarray(u), jnp.asarray(v), fluid, 0.9 * D0, normals))
+    assert du[k] == 0 and dv[k] == 0
