@@ -104,6 +104,7 @@ def chart(args):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker  # noqa: F401
 
     summary = {}
     for case, (_, t_end, label) in CASES.items():
@@ -123,8 +124,10 @@ def chart(args):
         for scheme, colour in (("2nd-1st", "C0"), ("0th-0th", "C3")):
             ax.plot([], [], "o", color=colour, label=scheme)
         ax.plot([], [], "ko", mfc="none", label="fixed dt (o) / adaptive (s); open = stopped")
-        ax.set(xscale="log", yscale="log", xlabel="wall time here [s]", ylabel=label,
+        ax.set(xscale="log", yscale="log", xlabel="wall time here [s] (2-core CPU, shared)", ylabel=label,
                title=f"{case}: accuracy against cost (labels: d0)")
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.legend(fontsize=7)
         fig.tight_layout()
         fig.savefig(RESULTS / f"speed_accuracy_{case}.png", dpi=120)
