@@ -22,7 +22,6 @@ is checked against central finite differences.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 import time
 from pathlib import Path
