@@ -112,7 +112,7 @@ def chart(args):
         if not points:
             continue
         best = front(points)
-        fig, ax = plt.subplots(figsize=(6.4, 4.4))
+        fig, ax = plt.subplots(figsize=(8.4, 4.4))
         for p in points:
             colour = "C0" if p["scheme"] == "2nd-1st" else "C3"
             marker = "o" if p["dt_mode"] == "fixed" else "s"
@@ -128,7 +128,7 @@ def chart(args):
                title=f"{case}: accuracy against cost (labels: d0)")
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.tight_layout()
         fig.savefig(RESULTS / f"speed_accuracy_{case}.png", dpi=120)
         summary[case] = {"points": points, "front": [(p["scheme"], p["d0"], p["dt_mode"]) for p in f]}
