@@ -64,7 +64,8 @@ def simulation_loss(scene, n_steps: int, make_bathymetry: Callable, misfit: Call
     misfit(info, state) -> scalar, with info the per-step records of ``solver.simulate``
     (``info["gauges"]`` (n_steps, G) depths at the scene's gauges) and state the final state.
     The neighbor list is allocated once, with capacity_factor times the initial occupancy (and
-    as many extra slots per cell of its cell list); an overflow during a run shows in aux["status"] (and makes ``fit`` stop).
+    as many extra slots per cell of its cell list); an overflow during a run shows in
+    aux["status"] (and makes ``fit`` stop).
     """
     search = solver.search_for(scene.config)
     probe = search.allocate(scene.state.xi, scene.state.zeta)

@@ -127,23 +127,23 @@ def make_step(config: Config):
         if config.xsph:
             du, dv = stabilization.xsph(pr, u1, v1, fluid, config.xsph_eps)
             u1, v1 = jnp.where(free, u1 + du, u1), jnp.where(free, v1 + dv, v1)
-        ds_xi = ds_zeta = 0.0
+        move_xi = move_zeta = 0.0  # a position rate that is not kept in the velocity
         if config.dynamic_stabilizer:
             normals = stabilization.wall_normals(s.xi, s.zeta, fluid, config.walls)
-            ds_xi, ds_zeta = stabilization.dynamic_stabilizer(pr, fluid, config.ds_distance * d0,
-                                                              config.ds_kappa, dt, normals)
+            dxi, dzeta = stabilization.dynamic_stabilizer(pr, fluid, config.ds_distance * d0,
+                                                          config.ds_kappa, dt, normals)
             if config.ds_mode == "velocity":
-                u1 = u1 + ds_xi
-                v1 = v1 + ds_zeta + hp * ds_xi  # J^-T: back to physical components
-                ds_xi = ds_zeta = 0.0
+                u1 = u1 + dxi
+                v1 = v1 + dzeta + hp * dxi  # J^-T: back to physical components
             else:  # "contact": the push moves the particles; approach velocities are removed
+                move_xi, move_zeta = dxi, dzeta
                 cxi, czeta = stabilization.contact(pr, *co.computational_velocity(u1, v1, hp), fluid,
                                                    config.ds_distance * d0, normals)
                 u1, v1 = u1 + cxi, v1 + czeta + hp * cxi
 
-        # advection in the computational frame (a "contact" DS push moves, not accelerates)
+        # advection in the computational frame
         rate_xi, rate_zeta = co.computational_velocity(u1, v1, hp)
-        rate_xi, rate_zeta = rate_xi + ds_xi, rate_zeta + ds_zeta
+        rate_xi, rate_zeta = rate_xi + move_xi, rate_zeta + move_zeta
         xi1 = jnp.where(fluid, s.xi + dt * rate_xi, s.xi)
         zeta1 = jnp.where(fluid, s.zeta + dt * rate_zeta, s.zeta)
 

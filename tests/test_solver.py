@@ -131,3 +131,14 @@ def test_float32_run_stays_float32():
     s, info = run_steps(scene, n=4, chunk=4)
     assert s.u.dtype == np.float32 and s.xi.dtype == np.float32 and s.t.dtype == np.float64
     assert int(s.status) == 0
+
+
+def test_contact_mode_equals_the_default_while_no_pair_is_close(reference_run):
+    """ds_mode="contact" changes only pairs closer than d_DS; in the still tank none comes that
+    close in 120 steps, so the run must equal the default one (what the mode does to close pairs:
+    tests/test_stabilization.py)."""
+    scene, ref, _ = reference_run
+    s, _ = run_steps(scenes.hydrostatic(ds_mode="contact", **COARSE))
+    assert int(s.status) == 0
+    for a, b in ((s.xi, ref.xi), (s.zeta, ref.zeta), (s.u, ref.u), (s.p, ref.p)):
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=0, atol=1e-9)
