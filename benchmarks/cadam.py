@@ -25,6 +25,14 @@ from jaxsph import io, scenes  # noqa: E402
 from jaxsph.scenes.dambreak import compare_gauge  # noqa: E402
 
 
+H0 = 0.75  # the CADAM reservoir depth [m] (scenes.cadam_bump's h0): the scale of every nRMSE
+
+
+def gauge_scores(g, data) -> dict:
+    """{gauge: compare_gauge(...)} of a run's gauge records g (io.read_gauges) against the data."""
+    return {n: compare_gauge(g[n]["t"], g[n]["depth"], data[n]["t"], data[n]["depth"], H0) for n in data if n in g}
+
+
 def tag(scheme, d0, extra):
     return f"cadam_{scheme}_d{d0:g}" + "".join(f"_{k}{v}" for k, v in sorted(extra.items()))
 
@@ -75,12 +83,10 @@ def report(args):
             continue
         g = io.read_gauges(h5)
         d = io.read_diagnostics(h5)
-        h0 = 0.75
         meta.update(t_reached=float(d["t"][-1]) if d["t"].size else 0.0, steps=int(d["step"][-1]) if d["step"].size else 0,
                     ppe_iterations_mean=float(d["ppe_iterations"].mean()) if d["step"].size else None,
                     volume_drift=float(d["fluid_volume"][-1] / d["fluid_volume"][0] - 1) if d["step"].size else None,
-                    gauges={n: compare_gauge(g[n]["t"], g[n]["depth"], data[n]["t"], data[n]["depth"], h0)
-                            for n in data if n in g})
+                    gauges=gauge_scores(g, data))
         meta["name"] = side.stem
         meta.setdefault("extra", {})
         rows.append((meta, g))
@@ -122,7 +128,7 @@ def rounding_study(rows) -> list:
             t_hi = min(g[n]["t"][-1], ref[1][n]["t"][-1])
             t = ref[1][n]["t"][ref[1][n]["t"] <= t_hi]
             diff = np.interp(t, g[n]["t"], g[n]["depth"]) - ref[1][n]["depth"][: t.size]
-            change[n] = float(np.sqrt(np.mean(diff**2)) / 0.75)
+            change[n] = float(np.sqrt(np.mean(diff**2)) / H0)
         out.append(dict(scheme=m["scheme"], d0=m["d0"], rounding=rounding_of(m), default_rounding=rounding_of(ref[0]),
                         t_compared=float(min(m["t_reached"], ref[0]["t_reached"])), rms_change=change,
                         nrmse={n: v["nrmse"] for n, v in m["gauges"].items()},

@@ -63,9 +63,7 @@ def run_point(case, scheme, d0, mode, args) -> dict:
     else:
         meta = cadam.run_point(scheme, d0, t_end, Path(args.cadam_work), extra)
         h5 = Path(args.cadam_work) / f"{cadam.tag(scheme, d0, extra)}.h5"
-        g, data = io.read_gauges(h5), scenes.cadam_data()
-        per = {n: cadam.compare_gauge(g[n]["t"], g[n]["depth"], data[n]["t"], data[n]["depth"], 0.75)
-               for n in data if n in g}
+        per = cadam.gauge_scores(io.read_gauges(h5), scenes.cadam_data())
         point = dict(error=sum(v["nrmse"] for v in per.values()) / len(per), gauges=per,
                      stable=meta["diagnosis"] == "ok", diagnosis=meta["diagnosis"], wall_s=meta["wall_s"],
                      compile_s=meta.get("compile_s"), particles=meta["particles"])
@@ -107,7 +105,7 @@ def chart(args):
     import matplotlib.ticker  # noqa: F401
 
     summary = {}
-    for case, (_, t_end, label) in CASES.items():
+    for case, (_, _, label) in CASES.items():
         points = [json.loads(p.read_text()) for p in sorted(POINTS.glob(f"{case}_*.json"))]
         if not points:
             continue
