@@ -71,7 +71,10 @@ class Config:
     into the wall (``stabilization.contact``). In a gradient the velocity mode makes each close
     pair an undamped spring of the tangent map (stiffness kappa / dt^2, eigenvalues on the unit
     circle) that the pair switch pumps: the adjoint grows exponentially (benchmarks/README.md,
-    "Why long-run gradients explode"); shifting / shifting_coeff (D = A h^2) /
+    "Why long-run gradients explode"); ds_gradient False holds the DS (and contact) correction
+    fixed in reverse and forward mode (stop_gradient): the forward run is unchanged, the gradient
+    is that of the run with the correction taken as a given forcing (a surrogate that stays
+    bounded where the exact one explodes); shifting / shifting_coeff (D = A h^2) /
     shifting_cap (x d0 per step).
     Time step: adaptive_dt with courant (|v| dt / d0 <= courant) and the viscous and force limits;
     dt_min a floor below which the run stops.
@@ -104,6 +107,7 @@ class Config:
     ds_distance: float = 0.9
     ds_kappa: float = 0.2
     ds_mode: str = "velocity"
+    ds_gradient: bool = True
     shifting: bool = True
     shifting_coeff: float = 0.2
     shifting_cap: float = 0.1

@@ -105,7 +105,7 @@ def make_step(config: Config):
 
         p_surf = None
         if config.surface_offset:
-            p_surf = pressure.surface_pressure(pr, hp, free, rho0=rho0, gravity=params.gravity, d0=d0)
+            p_surf = pressure.surface_pressure(pr, hp, free, rho0=rho0, gravity=params.gravity, d0=d0, h=h)
         ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=rho0_ref,
                                 alpha=params.alpha, dt=dt, gravity=params.gravity, p_surface=p_surf)
         sol, fell_back = pressure.solve(ppe, s.p, method=config.ppe_solver, tol=config.ppe_tol,
@@ -132,6 +132,8 @@ def make_step(config: Config):
             normals = stabilization.wall_normals(s.xi, s.zeta, fluid, config.walls)
             dxi, dzeta = stabilization.dynamic_stabilizer(pr, fluid, config.ds_distance * d0,
                                                           config.ds_kappa, dt, normals)
+            if not config.ds_gradient:  # a given forcing in the gradient (Config.ds_gradient)
+                dxi, dzeta = lax.stop_gradient((dxi, dzeta))
             if config.ds_mode == "velocity":
                 u1 = u1 + dxi
                 v1 = v1 + dzeta + hp * dxi  # J^-T: back to physical components
@@ -139,6 +141,8 @@ def make_step(config: Config):
                 move_xi, move_zeta = dxi, dzeta
                 cxi, czeta = stabilization.contact(pr, *co.computational_velocity(u1, v1, hp), fluid,
                                                    config.ds_distance * d0, normals)
+                if not config.ds_gradient:
+                    cxi, czeta = lax.stop_gradient((cxi, czeta))
                 u1, v1 = u1 + cxi, v1 + czeta + hp * cxi
 
         # advection in the computational frame

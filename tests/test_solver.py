@@ -1,4 +1,6 @@
 """The ISPH solver on the hydrostatic tank (short, coarse runs), float64."""
+import dataclasses
+
 import jax
 import numpy as np
 import pytest
@@ -142,3 +144,31 @@ def test_contact_mode_equals_the_default_while_no_pair_is_close(reference_run):
     assert int(s.status) == 0
     for a, b in ((s.xi, ref.xi), (s.zeta, ref.zeta), (s.u, ref.u), (s.p, ref.p)):
         np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=0, atol=1e-9)
+
+
+def test_frozen_ds_gradient_drops_only_the_stabilizer_term():
+    """Config.ds_gradient=False: the dynamic stabilizer is a given forcing in derivatives. On a
+    tank whose fluid columns are squeezed to 0.8 d0 (< d_DS = 0.9 d0, so the stabilizer acts), the
+    tangent of the horizontal velocity after one step with respect to the bed amplitude must
+    equal that of the same step with the stabilizer off, while the forward velocities differ."""
+    kw = dict(COARSE, shifting=False)
+    scene = scenes.hydrostatic(ds_gradient=False, **kw)
+    s = scene.state
+    fluid = np.asarray(s.kind) == 0
+    col = np.floor(np.asarray(s.xi) / COARSE["d0"]).astype(int)  # fluid at (k + 1/2) d0
+    squeeze = np.where(fluid & (col % 2 == 1), -0.2 * COARSE["d0"], 0.0)  # odd columns toward even
+    s = s._replace(xi=s.xi + squeeze)
+    nbrs = solver.search_for(scene.config).allocate(s.xi, s.zeta)
+    bed = scene.params.bathymetry
+
+    def u_after_one_step(config, amplitude):
+        p = scene.params._replace(bathymetry=dataclasses.replace(bed, amplitude=amplitude))
+        (new, _), _ = solver.make_step(config)((s, nbrs), p)
+        return new.u
+
+    frozen, t_frozen = jax.jvp(lambda a: u_after_one_step(scene.config, a), (6.0,), (1.0,))
+    off_config = scenes.hydrostatic(dynamic_stabilizer=False, **kw).config
+    off, t_off = jax.jvp(lambda a: u_after_one_step(off_config, a), (6.0,), (1.0,))
+    assert np.max(np.abs(np.asarray(frozen - off))) > 1e-3  # the stabilizer acted in the forward step
+    assert np.max(np.abs(np.asarray(t_off))) > 1e-6  # the tangent is not trivially zero
+    np.testing.assert_allclose(np.asarray(t_frozen), np.asarray(t_off), rtol=0, atol=1e-12)
