@@ -26,8 +26,7 @@ import jax
 import jax.numpy as jnp
 
 from . import krylov
-from .kernels import safe_hypot
-from .operators import Pairs, Stencil, outward_normal
+from .operators import Pairs, Stencil
 
 
 class PPE(NamedTuple):
@@ -45,15 +44,21 @@ def rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt):
     return rho0 / dt * div_vstar + alpha * (rho0_ref - rho) / dt**2
 
 
-def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0):
+SURFACE_NORMAL_FLOOR = 0.1  # [1/h]: the floor of |m| in the regularized normal of surface_pressure
+
+
+def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0, h):
     """p_s = rho0 g max(n_y, 0) d0 / 2 on free-surface particles (0 elsewhere).
 
-    n: physical outward normal, J applied to the computational outward normal, normalised.
+    n: the physical outward normal from m = -sum_j V_j grad_w_ij (J applied), normalized with a
+    floor, n = m / sqrt(|m|^2 + (0.1 / h)^2). At a flat lattice surface |m| h = 0.56, so n_y =
+    0.984 there (p_s 1.6 % below rho0 g d0 / 2); where m vanishes (a flagged particle supported
+    on all sides) the offset goes smoothly to 0. The plain normalization m / |m| has a derivative
+    ~ 1 / |m|: in a sloshing run it amplified the tangent (d gauge / d bed) 500-fold in one step.
     """
-    nx, nz = outward_normal(pr)
-    nx_phys, ny_phys = nx - hp * nz, nz
-    norm = safe_hypot(nx_phys, ny_phys)
-    ny = jnp.where(norm > 0, ny_phys / jnp.where(norm > 0, norm, 1.0), 0.0)
+    mx, mz = -jnp.sum(pr.vol * pr.gx, 1), -jnp.sum(pr.vol * pr.gy, 1)
+    mx_phys, my_phys = mx - hp * mz, mz
+    ny = my_phys / jnp.sqrt(mx_phys**2 + my_phys**2 + (SURFACE_NORMAL_FLOOR / h) ** 2)
     return jnp.where(free_surface, rho0 * gravity * jnp.maximum(ny, 0.0) * 0.5 * d0, 0.0)
 
 
