@@ -50,7 +50,8 @@ def sill_case(args):
     wet = args.pool > 0  # a pool downstream of the gate: a bore instead of a dry-bed front
     sc = scenes.dambreak_sill(d0=d0, length=60.0, gate=15.0, h0=6.0, sill=(30.0, 35.0, 40.0), sill_height=2.0,
                               pool_level=args.pool, pool_from=15.0 if wet else 60.0, dt=3e-4 * d0 / 0.5, rounding=2.0,
-                              gauges=(("A", 45.0), ("B", 52.0)), shifting=False, clamp_pressure=False)
+                              gauges=(("A", 45.0), ("B", 52.0)), shifting=False, clamp_pressure=False,
+                              ds_gradient=not args.frozen_ds)
     observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()))
     record = _recorder(observe, truth)
     obs = record(truth)
@@ -61,7 +62,10 @@ def sill_case(args):
     loss = inverse.simulation_loss(sc, steps, make_bed, misfit)
     theta0 = {"height": 1.5, "shift": 2.0}
     bounds = {"height": (0.2, 4.0), "shift": (-8.0, 8.0)}
-    check = None if small else _fd_check(loss, theta0, ("height", "shift"))  # the smoke size skips it
+    check = None if small else _fd_check(loss, theta0, ("height", "shift"), args.fd_eps)  # the smoke size skips it
+    if args.check_only:
+        return dict(case="sill", d0=d0, pool_level=args.pool, t_record=args.t_record, steps=steps,
+                    frozen_ds=args.frozen_ds, gradient_check=check)
     t0 = time.perf_counter()
     res = inverse.fit(loss, theta0, optimizer="adam", learning_rate=args.lr or 0.1, iterations=args.iterations,
                       bounds=bounds, progress=True)
@@ -70,7 +74,7 @@ def sill_case(args):
     err = {"height": abs(th["height"] - 2.0) / 2.0, "shift": abs(th["shift"]) / 10.0}
     hist = [{k: float(v) for k, v in t.items()} for t in res.thetas]
     first_within = next((i for i, t in enumerate(hist) if abs(t["height"] - 2) / 2 <= 0.02 and abs(t["shift"]) / 10 <= 0.02), None)
-    out = dict(case="sill", small=small, d0=d0, pool_level=args.pool, t_record=args.t_record, steps=steps, particles=int(sc.state.xi.size), truth=truth,
+    out = dict(case="sill", small=small, d0=d0, pool_level=args.pool, frozen_ds=args.frozen_ds, t_record=args.t_record, steps=steps, particles=int(sc.state.xi.size), truth=truth,
                start=theta0, fitted=th, relative_error=err, first_iteration_within_2pct=first_within,
                loss=res.loss.tolist(), thetas=hist, wall_s=wall, s_per_iteration=wall / max(res.iterations, 1),
                gradient_check=check, target_met=first_within is not None and first_within <= 50)
@@ -87,23 +91,30 @@ def _recorder(observe, truth):
     return lambda th: run(th)["gauges"]
 
 
-def _fd_check(loss, theta, names, eps=1e-6):
+def _fd_check(loss, theta, names, eps=(1e-6,)):
+    """Reverse-mode gradient against central differences at each step size in eps: on a rough
+    forward map the small steps see the roughness, the large ones the trend an optimizer follows."""
     vg = jax.jit(jax.value_and_grad(lambda t: loss(t)[0]))
     f = jax.jit(lambda t: loss(t)[0])
     _, g = vg(theta)
     out = {}
     for n in names:
-        tp, tm = dict(theta), dict(theta)
-        tp[n] = theta[n] + eps
-        tm[n] = theta[n] - eps
-        fd = float(f(tp) - f(tm)) / (2 * eps)
-        out[n] = {"reverse": float(g[n]), "central_fd": fd, "rel": abs(float(g[n]) - fd) / max(abs(fd), 1e-30)}
+        rows = []
+        for e in eps:
+            tp, tm = dict(theta), dict(theta)
+            tp[n] = theta[n] + e
+            tm[n] = theta[n] - e
+            fd = float(f(tp) - f(tm)) / (2 * e)
+            rows.append({"eps": e, "central_fd": fd, "rel": abs(float(g[n]) - fd) / max(abs(fd), 1e-30)})
+        out[n] = {"reverse": float(g[n]), "fd": rows}
     print("gradient check", out, flush=True)
     return out
 
 
 def tag_of(args) -> str:
-    return ("_small" if args.small else f"_d{args.d0:g}" if args.d0 else "") + (f"_pool{args.pool:g}" if args.pool else "")
+    return (("_small" if args.small else f"_d{args.d0:g}" if args.d0 else "") + (f"_pool{args.pool:g}" if args.pool else "")
+            + (f"_t{args.t_record:g}" if args.t_record != 1.0 else "") + ("_frozen_ds" if args.frozen_ds else "")
+            + ("_check" if args.check_only else ""))
 
 
 def _plot_sill(args, out, sc, make_bed, rec, obs, theta0, th):
@@ -177,6 +188,10 @@ def main():
                     help="(a): still-water level downstream of the gate [cm] (0: dry bed)")
     ap.add_argument("--ds", action="store_true", help="(b): dynamic stabilizer on (default off: a smooth map)")
     ap.add_argument("--d0", type=float, default=None, help="(a): particle spacing [cm] (default 0.5)")
+    ap.add_argument("--frozen-ds", action="store_true",
+                    help="(a): Config.ds_gradient=False: the dynamic stabilizer held fixed in the gradient")
+    ap.add_argument("--fd-eps", type=float, nargs="+", default=[1e-6], help="(a): central-difference steps")
+    ap.add_argument("--check-only", action="store_true", help="(a): the gradient check, no fit")
     ap.add_argument("--results", type=Path, default=RESULTS)
     args = ap.parse_args()
     Path(args.results).mkdir(parents=True, exist_ok=True)
