@@ -96,3 +96,13 @@ def test_speed_accuracy_benchmark_smoke(tmp_path):
     summary = json.loads((tmp_path / "speed_accuracy.json").read_text())
     assert summary["hydrostatic"]["front"] == [["2nd-1st", 2.5, "adaptive"]]
     assert (tmp_path / "speed_accuracy_hydrostatic.png").exists()
+
+
+def test_tangent_growth_benchmark_smoke(tmp_path):
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "tangent_growth.py"), "--small",
+                        "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    rows = json.loads((tmp_path / "tangent_growth_small.json").read_text())["rows"]
+    assert [row["variant"] for row in rows] == ["default", "frozen_ds"]
+    assert all(row["status"] == "ok" and 0 < row["max_tangent"] < 1e3 for row in rows)  # 20 steps: no growth yet
+    assert (tmp_path / "tangent_growth_small.png").exists()
