@@ -1,6 +1,7 @@
 """Twin experiments: recover a bed from synthetic gauge records with jaxsph.inverse.
 
   python benchmarks/inverse.py sill    [--iterations 50]   # (a) sill height and position, dam break
+  python benchmarks/inverse.py wave --frozen-ds --max-cond 300 --t-record 0.6   # (a') the same under a wave
   python benchmarks/inverse.py spline  [--iterations 40]   # (b) spline knots, sloshing tank
   python benchmarks/inverse.py ... --small                 # the suite's smoke size
 
@@ -10,6 +11,10 @@ front, which runs at about half of 2 sqrt(g H0) here, passes both gauges). Recor
 the fit starts from height 1.5 cm, shifted by +2 cm. With --pool L the bed downstream of the gate
 holds still water L cm deep, so a bore runs over the sill instead of a dry-bed front. Target: both within 2 % (position relative
 to the sill length) in at most 50 iterations.
+(a') The same two parameters under a gentle flow: a sloshing tank 40 cm x 10 cm (surface
+10 + 1.5 cos(pi x / 40) cm) over a sill 3 cm high at 14-26 cm, gauges at 30 and 36 cm, d0 = 1 cm,
+dt = 2 ms; the fit starts from height 2.4 cm shifted by +2 cm. --frozen-ds and --max-cond set
+Config.ds_gradient=False and Config.max_cond (the gradient settings of benchmarks/tangent_growth.py).
 (b) A sloshing tank 20 cm wide, 10 cm deep, over a natural cubic spline with 7 knots; the fit
 starts from a flat bed and sees the free-surface level at M = 2, 4, 8 gauges; reports the error
 per knot against M. Shifting and (unless --ds) the dynamic stabilizer are off: with the
@@ -38,10 +43,9 @@ from jaxsph import inverse, scenes  # noqa: E402
 
 
 def sill_case(args):
-    small = args.small
-    d0 = args.d0 or (1.0 if small else 0.5)
+    """(a) dam break over the sill (see the module docstring)."""
+    d0 = args.d0 or (1.0 if args.small else 0.5)
     steps = int(round(args.t_record / (3e-4 * d0 / 0.5)))
-    truth = {"height": 2.0, "shift": 0.0}
 
     def make_bed(theta):
         s = theta["shift"]
@@ -51,34 +55,67 @@ def sill_case(args):
     sc = scenes.dambreak_sill(d0=d0, length=60.0, gate=15.0, h0=6.0, sill=(30.0, 35.0, 40.0), sill_height=2.0,
                               pool_level=args.pool, pool_from=15.0 if wet else 60.0, dt=3e-4 * d0 / 0.5, rounding=2.0,
                               gauges=(("A", 45.0), ("B", 52.0)), shifting=False, clamp_pressure=False,
-                              ds_gradient=not args.frozen_ds)
+                              **_overrides(args))
+    return _two_parameter_fit(args, "sill", sc, steps, make_bed, truth={"height": 2.0, "shift": 0.0},
+                              theta0={"height": 1.5, "shift": 2.0}, bounds={"height": (0.2, 4.0), "shift": (-8.0, 8.0)},
+                              sill_length=10.0, depth_scale=6.0, x_range=(20.0, 50.0), extra=dict(pool_level=args.pool))
+
+
+def wave_case(args):
+    """(a') the sill under a sloshing wave (see the module docstring)."""
+    d0 = args.d0 or (2.0 if args.small else 1.0)
+    steps = int(round(args.t_record / (2e-3 * d0)))
+
+    def make_bed(theta):
+        s = theta["shift"]
+        return bm.TriangularSill(14.0 + s, 20.0 + s, 26.0 + s, theta["height"], 2.0)
+
+    truth = {"height": 3.0, "shift": 0.0}
+    sc = scenes.sloshing(width=40.0, depth=10.0, amplitude=1.5, d0=d0, bathymetry=make_bed(truth),
+                         gauges=(("A", 30.0), ("B", 36.0)), shifting=False, clamp_pressure=False, **_overrides(args))
+    return _two_parameter_fit(args, "wave", sc, steps, make_bed, truth=truth, theta0={"height": 2.4, "shift": 2.0},
+                              bounds={"height": (0.5, 5.5), "shift": (-6.0, 6.0)}, sill_length=12.0,
+                              depth_scale=10.0, x_range=(0.0, 40.0), extra={})
+
+
+def _overrides(args) -> dict:
+    out = {"ds_gradient": not args.frozen_ds}
+    if args.max_cond:
+        out["max_cond"] = args.max_cond
+    return out
+
+
+def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds, sill_length, depth_scale,
+                       x_range, extra):
+    """Records from the true (height, shift), a gradient check at theta0, an Adam fit; the
+    position error is relative to the sill length."""
     observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()))
     record = _recorder(observe, truth)
     obs = record(truth)
 
     def misfit(info, s):
-        return jnp.mean((info["gauges"] - obs) ** 2) / 6.0**2 * 1e4
+        return jnp.mean((info["gauges"] - obs) ** 2) / depth_scale**2 * 1e4
 
     loss = inverse.simulation_loss(sc, steps, make_bed, misfit)
-    theta0 = {"height": 1.5, "shift": 2.0}
-    bounds = {"height": (0.2, 4.0), "shift": (-8.0, 8.0)}
-    check = None if small else _fd_check(loss, theta0, ("height", "shift"), args.fd_eps)  # the smoke size skips it
+    head = dict(case=case, small=args.small, d0=sc.config.d0, t_record=args.t_record, steps=steps,
+                particles=int(sc.state.xi.size), frozen_ds=args.frozen_ds, max_cond=sc.config.max_cond, **extra)
+    check = None if args.small else _fd_check(loss, theta0, ("height", "shift"), args.fd_eps)  # the smoke size skips it
     if args.check_only:
-        return dict(case="sill", d0=d0, pool_level=args.pool, t_record=args.t_record, steps=steps,
-                    frozen_ds=args.frozen_ds, gradient_check=check)
+        return dict(head, gradient_check=check)
     t0 = time.perf_counter()
     res = inverse.fit(loss, theta0, optimizer="adam", learning_rate=args.lr or 0.1, iterations=args.iterations,
                       bounds=bounds, progress=True)
     wall = time.perf_counter() - t0
+    rel = lambda t: {"height": abs(t["height"] - truth["height"]) / truth["height"],
+                     "shift": abs(t["shift"] - truth["shift"]) / sill_length}
     th = {k: float(v) for k, v in res.theta.items()}
-    err = {"height": abs(th["height"] - 2.0) / 2.0, "shift": abs(th["shift"]) / 10.0}
     hist = [{k: float(v) for k, v in t.items()} for t in res.thetas]
-    first_within = next((i for i, t in enumerate(hist) if abs(t["height"] - 2) / 2 <= 0.02 and abs(t["shift"]) / 10 <= 0.02), None)
-    out = dict(case="sill", small=small, d0=d0, pool_level=args.pool, frozen_ds=args.frozen_ds, t_record=args.t_record, steps=steps, particles=int(sc.state.xi.size), truth=truth,
-               start=theta0, fitted=th, relative_error=err, first_iteration_within_2pct=first_within,
-               loss=res.loss.tolist(), thetas=hist, wall_s=wall, s_per_iteration=wall / max(res.iterations, 1),
-               gradient_check=check, target_met=first_within is not None and first_within <= 50)
-    _plot_sill(args, out, sc, make_bed, record, obs, theta0, th)
+    first_within = next((i for i, t in enumerate(hist) if max(rel(t).values()) <= 0.02), None)
+    out = dict(head, truth=truth, start=theta0, fitted=th, relative_error=rel(th),
+               first_iteration_within_2pct=first_within, loss=res.loss.tolist(), thetas=hist, wall_s=wall,
+               s_per_iteration=wall / max(res.iterations, 1), gradient_check=check,
+               target_met=first_within is not None and first_within <= 50)
+    _plot_fit(args, out, sc, make_bed, record, obs, theta0, th, truth, x_range)
     return out
 
 
@@ -93,9 +130,11 @@ def _recorder(observe, truth):
 
 def _fd_check(loss, theta, names, eps=(1e-6,)):
     """Reverse-mode gradient against central differences at each step size in eps: on a rough
-    forward map the small steps see the roughness, the large ones the trend an optimizer follows."""
+    forward map the small steps see the roughness, the large ones the trend an optimizer follows.
+    For each pair of runs it also records the first step at which their free-surface particle
+    counts differ (a flag flip: a jump the gradient does not see) and their largest gauge gap."""
     vg = jax.jit(jax.value_and_grad(lambda t: loss(t)[0]))
-    f = jax.jit(lambda t: loss(t)[0])
+    f = jax.jit(loss)
     _, g = vg(theta)
     out = {}
     for n in names:
@@ -104,8 +143,12 @@ def _fd_check(loss, theta, names, eps=(1e-6,)):
             tp, tm = dict(theta), dict(theta)
             tp[n] = theta[n] + e
             tm[n] = theta[n] - e
-            fd = float(f(tp) - f(tm)) / (2 * e)
-            rows.append({"eps": e, "central_fd": fd, "rel": abs(float(g[n]) - fd) / max(abs(fd), 1e-30)})
+            (lp, ap), (lm, am) = f(tp), f(tm)
+            fd = float(lp - lm) / (2 * e)
+            differ = np.flatnonzero(np.asarray(ap["free_surface_count"]) != np.asarray(am["free_surface_count"]))
+            rows.append({"eps": e, "central_fd": fd, "rel": abs(float(g[n]) - fd) / max(abs(fd), 1e-30),
+                         "first_flag_difference_step": int(differ[0]) if differ.size else None,
+                         "max_gauge_gap": float(np.max(np.abs(np.asarray(ap["gauges"]) - np.asarray(am["gauges"]))))})
         out[n] = {"reverse": float(g[n]), "fd": rows}
     print("gradient check", out, flush=True)
     return out
@@ -114,18 +157,19 @@ def _fd_check(loss, theta, names, eps=(1e-6,)):
 def tag_of(args) -> str:
     return (("_small" if args.small else f"_d{args.d0:g}" if args.d0 else "") + (f"_pool{args.pool:g}" if args.pool else "")
             + (f"_t{args.t_record:g}" if args.t_record != 1.0 else "") + ("_frozen_ds" if args.frozen_ds else "")
+            + (f"_cond{args.max_cond:g}" if args.max_cond else "")
             + ("_check" if args.check_only else ""))
 
 
-def _plot_sill(args, out, sc, make_bed, rec, obs, theta0, th):
+def _plot_fit(args, out, sc, make_bed, rec, obs, theta0, th, truth, x_range):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(1, 3, figsize=(14, 3.6))
-    x = np.linspace(20, 50, 400)
-    for lab, t, st in (("true", {"height": 2.0, "shift": 0.0}, "k-"), ("initial", theta0, "r--"), ("fitted", th, "b:")):
+    x = np.linspace(*x_range, 400)
+    for lab, t, st in (("true", truth, "k-"), ("initial", theta0, "r--"), ("fitted", th, "b:")):
         ax[0].plot(x, np.asarray(make_bed({k: jnp.asarray(v) for k, v in t.items()}).h(jnp.asarray(x))), st, label=lab)
     ax[0].set_xlabel("x [cm]"); ax[0].set_ylabel("bed h [cm]"); ax[0].legend()
     ax[1].semilogy(out["loss"]); ax[1].set_xlabel("iteration"); ax[1].set_ylabel("loss")
@@ -138,7 +182,7 @@ def _plot_sill(args, out, sc, make_bed, rec, obs, theta0, th):
                    label="fitted" if i == 0 else None)
     ax[2].set_xlabel("t [s]"); ax[2].set_ylabel("gauge depth [cm]"); ax[2].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(Path(args.results) / f"inverse_sill{tag_of(args)}.png", dpi=110)
+    fig.savefig(Path(args.results) / f"inverse_{args.case}{tag_of(args)}.png", dpi=110)
 
 
 def spline_case(args):
@@ -177,7 +221,7 @@ def spline_case(args):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("case", choices=("sill", "spline"))
+    ap.add_argument("case", choices=("sill", "wave", "spline"))
     ap.add_argument("--iterations", type=int, default=50)
     ap.add_argument("--lr", type=float, default=None)
     ap.add_argument("--small", action="store_true")
@@ -190,12 +234,13 @@ def main():
     ap.add_argument("--d0", type=float, default=None, help="(a): particle spacing [cm] (default 0.5)")
     ap.add_argument("--frozen-ds", action="store_true",
                     help="(a): Config.ds_gradient=False: the dynamic stabilizer held fixed in the gradient")
+    ap.add_argument("--max-cond", type=float, default=None, help="(a): Config.max_cond (default 1e6)")
     ap.add_argument("--fd-eps", type=float, nargs="+", default=[1e-6], help="(a): central-difference steps")
     ap.add_argument("--check-only", action="store_true", help="(a): the gradient check, no fit")
     ap.add_argument("--results", type=Path, default=RESULTS)
     args = ap.parse_args()
     Path(args.results).mkdir(parents=True, exist_ok=True)
-    out = sill_case(args) if args.case == "sill" else spline_case(args)
+    out = {"sill": sill_case, "wave": wave_case, "spline": spline_case}[args.case](args)
     path = write(f"inverse_{args.case}{tag_of(args)}", out, Path(args.results))
     print(path)
 

@@ -79,7 +79,8 @@ def simulation_loss(scene, n_steps: int, make_bathymetry: Callable, misfit: Call
         s0 = scene.state_for(b) if scene.state_for is not None else scene.state
         params = scene.params._replace(bathymetry=b)
         (s, _), info = solver.simulate(scene.config, params, s0, nbrs, n_steps, checkpoint=checkpoint)
-        return misfit(info, s), {"status": s.status, "gauges": info.get("gauges")}
+        return misfit(info, s), {"status": s.status, "gauges": info.get("gauges"),
+                                 "free_surface_count": info["free_surface_count"]}
 
     return loss
 
