@@ -62,7 +62,7 @@ def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path):
     r = run(ROOT / "benchmarks" / "inverse.py", "sill", "--small", "--d0", "2", "--iterations", "1", "--t-record", "0.3",
             "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
-    fit = json.loads((tmp_path / "inverse_sill_small.json").read_text())
+    fit = json.loads((tmp_path / "inverse_sill_small_t0.3.json").read_text())
     assert len(fit["loss"]) == 2 and np.isfinite(fit["loss"]).all()
     work = tmp_path / "cadam"
     r = run(ROOT / "benchmarks" / "cadam.py", "run", "--d0", "0.15", "--t-end", "0.1", "--work", work)
