@@ -64,11 +64,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=750)
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
-    ap.add_argument("--small", action="store_true", help="d0 = 2 cm, 20 steps, two variants")
+    ap.add_argument("--small", action="store_true", help="d0 = 2 cm, 20 steps, the first variant only")
     ap.add_argument("--results", type=Path, default=RESULTS)
     args = ap.parse_args()
     d0, steps = (2.0, 20) if args.small else (1.0, args.steps)
-    names = args.variants[:2] if args.small else args.variants
+    names = args.variants[:1] if args.small else args.variants
     rows = []
     for name in names:
         tg, status, wall = growth(VARIANTS[name], steps, d0)

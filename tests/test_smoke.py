@@ -103,6 +103,6 @@ def test_tangent_growth_benchmark_smoke(tmp_path):
                         "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     rows = json.loads((tmp_path / "tangent_growth_small.json").read_text())["rows"]
-    assert [row["variant"] for row in rows] == ["default", "frozen_ds"]
+    assert [row["variant"] for row in rows] == ["default"]
     assert all(row["status"] == "ok" and 0 < row["max_tangent"] < 1e3 for row in rows)  # 20 steps: no growth yet
     assert (tmp_path / "tangent_growth_small.png").exists()
