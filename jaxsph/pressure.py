@@ -44,21 +44,22 @@ def rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt):
     return rho0 / dt * div_vstar + alpha * (rho0_ref - rho) / dt**2
 
 
-SURFACE_M_FLAT = 0.56  # [1/h]: |m| = |sum_j V_j grad_w_ij| at a flat lattice surface (h = 1.2 d0)
+SURFACE_NORMAL_FLOOR = 0.1  # [1/h]: the floor of |m| in the regularized normal of surface_pressure
 
 
 def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0, h):
-    """p_s = rho0 g (d0 / 2) clip(m_y h / 0.56, 0, 1) on free-surface particles (0 elsewhere).
+    """p_s = rho0 g max(n_y, 0) d0 / 2 on free-surface particles (0 elsewhere).
 
-    m = -sum_j V_j grad_w_ij with J applied (physical frame): its upward component measures the
-    support missing above the particle; 0.56 / h at a flat lattice surface, where p_s is then the
-    hydrostatic pressure half a spacing below the water line. Linear in m, so its derivative is
-    bounded everywhere; the unit normal m / |m| (n_y of it) has a derivative ~ 1 / |m|, which in a
-    sloshing run amplified the tangent (d gauge / d bed) 500-fold in one step.
+    n: the physical outward normal from m = -sum_j V_j grad_w_ij (J applied), normalized with a
+    floor, n = m / sqrt(|m|^2 + (0.1 / h)^2). At a flat lattice surface |m| h = 0.56, so n_y =
+    0.984 there (p_s 1.6 % below rho0 g d0 / 2); where m vanishes (a flagged particle supported
+    on all sides) the offset goes smoothly to 0. The plain normalization m / |m| has a derivative
+    ~ 1 / |m|: in a sloshing run it amplified the tangent (d gauge / d bed) 500-fold in one step.
     """
     mx, mz = -jnp.sum(pr.vol * pr.gx, 1), -jnp.sum(pr.vol * pr.gy, 1)
-    depth_fraction = jnp.clip(mz * h / SURFACE_M_FLAT, 0.0, 1.0)  # physical m_y = m_zeta
-    return jnp.where(free_surface, rho0 * gravity * depth_fraction * 0.5 * d0, 0.0)
+    mx_phys, my_phys = mx - hp * mz, mz
+    ny = my_phys / jnp.sqrt(mx_phys**2 + my_phys**2 + (SURFACE_NORMAL_FLOOR / h) ** 2)
+    return jnp.where(free_surface, rho0 * gravity * jnp.maximum(ny, 0.0) * 0.5 * d0, 0.0)
 
 
 def assemble(pr: Pairs, laplacian: Stencil, fluid, free_surface, y_phys, div_vstar, rho,

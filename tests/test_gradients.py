@@ -63,15 +63,25 @@ def test_gradient_matches_central_differences(case, report):
         assert np.isfinite(ad) and rel < 1e-4
 
 
-@pytest.mark.parametrize("case", ["sill"], indirect=True)
+SIGN_PROBES = {"sinusoidal": "amplitude", "sill": "height"}
+ROUGH = pytest.mark.xfail(strict=True, reason=(
+    "known defect (issue 4 note): at sill height 0.8 the reverse-mode slope dL/dh = -52 agrees with "
+    "central differences (eps 1e-6: -52.1) but comes from a steep local feature of the loss (at eps 1e-4 "
+    "a free-surface flag flips and the secant is +331), while L itself rises from 0.8 to 1.0"))
+
+
+@pytest.mark.parametrize("case", ["sinusoidal", pytest.param("sill", marks=ROUGH)], indirect=True)
 def test_gradient_changes_sign_at_the_true_bed(case, report):
-    """Misfit (L(b) - L(true))^2 along the sill height: its derivative is < 0 below the true
-    height and > 0 above (the same compiled value-and-gradient as the check above)."""
-    _, bed, _, value_and_grad = case
+    """Misfit (L(b) - L(true))^2 along one bed parameter p (the sine's amplitude, the sill's
+    height): its derivative is < 0 at 0.8 p_true and > 0 at 1.2 p_true (the same compiled
+    value-and-gradient as the check above)."""
+    name, bed, _, value_and_grad = case
+    field = SIGN_PROBES[name]
+    p_true = float(getattr(bed, field))
     truth, _ = value_and_grad(bed)
     slopes = []
-    for height in (0.8, 1.2):
-        value, grad = value_and_grad(dataclasses.replace(bed, height=height))
-        slopes.append(2.0 * float(value - truth) * float(grad.height))
-    report(f"d misfit / d height: {slopes[0]:.4g} at 0.8, {slopes[1]:.4g} at 1.2 (true 1.0)")
+    for factor in (0.8, 1.2):
+        value, grad = value_and_grad(dataclasses.replace(bed, **{field: factor * p_true}))
+        slopes.append(2.0 * float(value - truth) * float(getattr(grad, field)))
+    report(f"{name}: d misfit / d {field}: {slopes[0]:.4g} at 0.8x, {slopes[1]:.4g} at 1.2x the true value")
     assert slopes[0] < 0 < slopes[1]

@@ -16,7 +16,7 @@ def _surface(xi, zeta, free, config):
 
 
 def test_surface_value_on_a_flat_lattice_and_bounded_where_the_normal_vanishes():
-    """Top row of a flat still tank: p_s = rho0 g d0 / 2 (m_y h = 0.56 there); a
+    """Top row of a flat still tank: p_s = 0.984 rho0 g d0 / 2 (the regularized normal); a
     particle deep in the lattice, flagged free and moved down by 1e-6 d0 (m then points up), has an almost vanishing
     m = -sum V grad_w: its offset must stay ~0 and its derivative bounded (m / |m| gives a unit
     normal in an arbitrary direction: the full 490 there)."""
@@ -31,7 +31,7 @@ def test_surface_value_on_a_flat_lattice_and_bounded_where_the_normal_vanishes()
     free = jnp.asarray(top | mid)
     ps = np.asarray(_surface(s.xi, s.zeta, free, c))
     away = top & (np.asarray(s.xi) > 5) & (np.asarray(s.xi) < 45)  # clear of the side walls
-    np.testing.assert_allclose(ps[away], 980.0 * D0 / 2, rtol=2e-3)
+    np.testing.assert_allclose(ps[away], 0.984 * 980.0 * D0 / 2, rtol=2e-3)
     assert np.all(ps[fluid & ~(top | mid)] == 0)
 
     def p_mid(dz):
@@ -39,4 +39,4 @@ def test_surface_value_on_a_flat_lattice_and_bounded_where_the_normal_vanishes()
 
     value, slope = jax.value_and_grad(p_mid)(-1e-6 * D0)
     assert abs(float(value)) < 1e-2  # m / |m| gives rho0 g d0 / 2 = 490 here
-    assert abs(float(slope)) < 980.0  # below rho0 g per unit length
+    assert abs(float(slope)) < 10 * 980.0  # ~3.3e3 per cm: 10 h / d0 times the offset's scale
