@@ -54,3 +54,20 @@ def write(name: str, payload: dict, out_dir: Path = RESULTS) -> Path:
     payload = {"command": " ".join([Path(sys.executable).name] + sys.argv), "machine": machine(), **payload}
     path.write_text(json.dumps(payload, indent=2))
     return path
+
+
+def sill_bed(height, shift=0.0):
+    """The triangular sill (3 cm nominal) of the sloshing twin and the tangent study: 14-26 cm
+    shifted by ``shift``, rounding 2 cm."""
+    from jaxsph import bathymetry as bm
+
+    return bm.TriangularSill(14.0 + shift, 20.0 + shift, 26.0 + shift, height, 2.0)
+
+
+def sloshing_over_sill(d0, bed, **config):
+    """A sloshing tank 40 x 10 cm (surface 10 + 1.5 cos(pi x / 40) cm) over ``bed``, gauges at 30
+    and 36 cm, shifting off, no pressure clamp (the gradient setting); config: Config overrides."""
+    from jaxsph import scenes
+
+    return scenes.sloshing(width=40.0, depth=10.0, amplitude=1.5, d0=d0, bathymetry=bed,
+                           gauges=(("A", 30.0), ("B", 36.0)), shifting=False, clamp_pressure=False, **config)

@@ -37,7 +37,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import jaxsph  # noqa: E402
-from common import RESULTS, write  # noqa: E402
+from common import RESULTS, sill_bed, sloshing_over_sill, write  # noqa: E402
 from jaxsph import bathymetry as bm  # noqa: E402
 from jaxsph import inverse, scenes  # noqa: E402
 
@@ -66,13 +66,9 @@ def wave_case(args):
     d0 = args.d0 or (2.0 if args.small else 1.0)
     steps = int(round(args.t_record / (2e-3 * d0)))
 
-    def make_bed(theta):
-        s = theta["shift"]
-        return bm.TriangularSill(14.0 + s, 20.0 + s, 26.0 + s, theta["height"], 2.0)
-
+    make_bed = lambda theta: sill_bed(theta["height"], theta["shift"])
     truth = {"height": 3.0, "shift": 0.0}
-    sc = scenes.sloshing(width=40.0, depth=10.0, amplitude=1.5, d0=d0, bathymetry=make_bed(truth),
-                         gauges=(("A", 30.0), ("B", 36.0)), shifting=False, clamp_pressure=False, **_overrides(args))
+    sc = sloshing_over_sill(d0, make_bed(truth), **_overrides(args))
     return _two_parameter_fit(args, "wave", sc, steps, make_bed, truth=truth, theta0={"height": 2.4, "shift": 2.0},
                               bounds={"height": (0.5, 5.5), "shift": (-6.0, 6.0)}, sill_length=12.0,
                               depth_scale=10.0, x_range=(0.0, 40.0), extra={})

@@ -11,8 +11,8 @@ step (cm / cm; O(1) for the physical response). A reverse-mode gradient of a los
 is a sum of such sensitivities, so where they grow exponentially no gradient is useful.
 Variants (Config overrides): default; frozen_ds (ds_gradient=False); frozen_ds_cond1e3 (and
 max_cond=1e3); frozen_ds_cond300 (max_cond=300); frozen_ds_cond1e3_no_offset (and
-surface_offset=False); ds_off (no dynamic stabilizer). Writes results/tangent_growth.json and .png with the per-step maxima, the growth
-factor over the run and the status of each run.
+surface_offset=False); ds_off (no dynamic stabilizer). Writes results/tangent_growth.json and
+.png with the per-step maxima, the growth factor over the run and the status of each run.
 """
 from __future__ import annotations
 
@@ -27,9 +27,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import jaxsph  # noqa: E402,F401  (float64)
-from common import RESULTS, write  # noqa: E402
-from jaxsph import bathymetry as bm  # noqa: E402
-from jaxsph import inverse, scenes  # noqa: E402
+from common import RESULTS, sill_bed, sloshing_over_sill, write  # noqa: E402
+from jaxsph import inverse  # noqa: E402
 from jaxsph import state as st  # noqa: E402
 
 VARIANTS = {
@@ -40,18 +39,13 @@ VARIANTS = {
     "frozen_ds_cond1e3_no_offset": {"ds_gradient": False, "max_cond": 1e3, "surface_offset": False},
     "ds_off": {"dynamic_stabilizer": False},
 }
-HEIGHT, SHIFT = 3.0, 2.0
-
-
-def make_bed(height, shift=SHIFT):
-    return bm.TriangularSill(14.0 + shift, 20.0 + shift, 26.0 + shift, height, 2.0)
+HEIGHT, SHIFT = 3.0, 2.0  # the start of the twin (a') fit, shifted; its true sill is 3 cm at 14-26 cm
 
 
 def growth(variant: dict, steps: int, d0: float):
     """(steps,) max over gauges of |d gauge / d height|, the run's status and wall seconds."""
-    sc = scenes.sloshing(width=40.0, depth=10.0, amplitude=1.5, d0=d0, bathymetry=make_bed(HEIGHT),
-                         gauges=(("A", 30.0), ("B", 36.0)), shifting=False, clamp_pressure=False, **variant)
-    observe = inverse.simulation_loss(sc, steps, lambda h: make_bed(h), lambda info, s: jnp.zeros(()),
+    sc = sloshing_over_sill(d0, sill_bed(HEIGHT, SHIFT), **variant)
+    observe = inverse.simulation_loss(sc, steps, lambda h: sill_bed(h, SHIFT), lambda info, s: jnp.zeros(()),
                                       checkpoint=None)
     t0 = time.perf_counter()
     aux, tangent = jax.jit(lambda h: jax.jvp(lambda x: observe(x)[1], (h,), (jnp.ones(()),)))(jnp.asarray(HEIGHT))
