@@ -16,10 +16,10 @@ def _surface(xi, zeta, free, config):
 
 
 def test_surface_value_on_a_flat_lattice_and_bounded_where_the_normal_vanishes():
-    """Top row of a flat still tank: p_s = 0.984 rho0 g d0 / 2 (the regularized normal); a
-    particle deep in the lattice, flagged free and moved down by 1e-6 d0 (m then points up), has an almost vanishing
-    m = -sum V grad_w: its offset must stay ~0 and its derivative bounded (m / |m| gives a unit
-    normal in an arbitrary direction: the full 490 there)."""
+    """Top row of a flat still tank: p_s = 0.984 rho0 g d0 / 2 (the regularized normal). A
+    particle deep in the lattice, flagged free and moved down by 1e-6 d0 (m then points up), has
+    an almost vanishing m = -sum V grad_w: its offset must stay ~0 and its derivative bounded
+    (m / |m| gives a unit normal in an arbitrary direction: the full 490 there)."""
     sc = scenes.hydrostatic(rsin=0.0, d0=D0)
     s, c = sc.state, sc.config
     fluid = np.asarray(s.kind) == 0
