@@ -171,10 +171,17 @@ class Corrected(NamedTuple):
     cond: jax.Array
 
 
+def missing_support(p: Pairs):
+    """m = -sum_j V_j grad_w_ij in the pairs' frame, (N,) x 2 [1/length]: zero inside a full
+    support, pointing out of the fluid where the support is cut (|m| h = 0.56 at a flat lattice
+    surface, h = 1.2 d0)."""
+    return -jnp.sum(p.vol * p.gx, 1), -jnp.sum(p.vol * p.gy, 1)
+
+
 def outward_normal(p: Pairs):
-    """Unit outward normal -sum_j V_j grad_w_ij / |.| in the pairs' frame, (N,) x 2 (0 where the
-    sum vanishes, e.g. deep inside a lattice)."""
-    nx, ny = -jnp.sum(p.vol * p.gx, 1), -jnp.sum(p.vol * p.gy, 1)
+    """Unit outward normal m / |m| (``missing_support``) in the pairs' frame, (N,) x 2 (0 where m
+    vanishes, e.g. deep inside a lattice)."""
+    nx, ny = missing_support(p)
     nn = kernels.safe_hypot(nx, ny)
     nn_safe = jnp.where(nn > 0, nn, 1.0)
     return jnp.where(nn > 0, nx / nn_safe, 0.0), jnp.where(nn > 0, ny / nn_safe, 0.0)

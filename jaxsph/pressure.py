@@ -26,7 +26,7 @@ import jax
 import jax.numpy as jnp
 
 from . import krylov
-from .operators import Pairs, Stencil
+from .operators import Pairs, Stencil, missing_support
 
 
 class PPE(NamedTuple):
@@ -56,7 +56,7 @@ def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0, h):
     on all sides) the offset goes smoothly to 0. The plain normalization m / |m| has a derivative
     ~ 1 / |m|: in a sloshing run it amplified the tangent (d gauge / d bed) 500-fold in one step.
     """
-    mx, mz = -jnp.sum(pr.vol * pr.gx, 1), -jnp.sum(pr.vol * pr.gy, 1)
+    mx, mz = missing_support(pr)
     mx_phys, my_phys = mx - hp * mz, mz
     ny = my_phys / jnp.sqrt(mx_phys**2 + my_phys**2 + (SURFACE_NORMAL_FLOOR / h) ** 2)
     return jnp.where(free_surface, rho0 * gravity * jnp.maximum(ny, 0.0) * 0.5 * d0, 0.0)
