@@ -14,7 +14,8 @@ to the sill length) in at most 50 iterations.
 (a') The same two parameters under a gentle flow: a sloshing tank 40 cm x 10 cm (surface
 10 + 1.5 cos(pi x / 40) cm) over a sill 3 cm high at 14-26 cm, gauges at 30 and 36 cm, d0 = 1 cm,
 dt = 2 ms; the fit starts from height 2.4 cm shifted by +2 cm. --frozen-ds and --max-cond set
-Config.ds_gradient=False and Config.max_cond (the gradient settings of benchmarks/tangent_growth.py).
+Config.ds_gradient=False and Config.max_cond (the gradient settings of benchmarks/tangent_growth.py),
+--fs-width Config.free_surface_width (the blended free surface: a run continuous in the bed).
 (b) A sloshing tank 20 cm wide, 10 cm deep, over a natural cubic spline with 7 knots; the fit
 starts from a flat bed and sees the free-surface level at M = 2, 4, 8 gauges; reports the error
 per knot against M. Shifting and (unless --ds) the dynamic stabilizer are off: with the
@@ -78,6 +79,8 @@ def _overrides(args) -> dict:
     out = {"ds_gradient": not args.frozen_ds}
     if args.max_cond:
         out["max_cond"] = args.max_cond
+    if args.fs_width:
+        out["free_surface_width"] = args.fs_width
     return out
 
 
@@ -94,7 +97,8 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
 
     loss = inverse.simulation_loss(sc, steps, make_bed, misfit)
     head = dict(case=case, small=args.small, d0=sc.config.d0, t_record=args.t_record, steps=steps,
-                particles=int(sc.state.xi.size), frozen_ds=args.frozen_ds, max_cond=sc.config.max_cond, **extra)
+                particles=int(sc.state.xi.size), frozen_ds=args.frozen_ds, max_cond=sc.config.max_cond,
+                free_surface_width=sc.config.free_surface_width, **extra)
     check = None if args.small else _fd_check(loss, theta0, ("height", "shift"), args.fd_eps)  # the smoke size skips it
     if args.check_only:
         return dict(head, gradient_check=check)
@@ -153,7 +157,7 @@ def _fd_check(loss, theta, names, eps=(1e-6,)):
 def tag_of(args) -> str:
     return (("_small" if args.small else f"_d{args.d0:g}" if args.d0 else "") + (f"_pool{args.pool:g}" if args.pool else "")
             + (f"_t{args.t_record:g}" if args.t_record != 1.0 else "") + ("_frozen_ds" if args.frozen_ds else "")
-            + (f"_cond{args.max_cond:g}" if args.max_cond else "")
+            + (f"_cond{args.max_cond:g}" if args.max_cond else "") + (f"_fsw{args.fs_width:g}" if args.fs_width else "")
             + ("_check" if args.check_only else ""))
 
 
@@ -231,6 +235,8 @@ def main():
     ap.add_argument("--frozen-ds", action="store_true",
                     help="(a): Config.ds_gradient=False: the dynamic stabilizer held fixed in the gradient")
     ap.add_argument("--max-cond", type=float, default=None, help="(a): Config.max_cond (default 1e6)")
+    ap.add_argument("--fs-width", type=float, default=0.0,
+                    help="(a): Config.free_surface_width (0: flagged Dirichlet rows; > 0: blended, continuous)")
     ap.add_argument("--fd-eps", type=float, nargs="+", default=[1e-6], help="(a): central-difference steps")
     ap.add_argument("--check-only", action="store_true", help="(a): the gradient check, no fit")
     ap.add_argument("--results", type=Path, default=RESULTS)

@@ -15,6 +15,12 @@ Rows:
   shifts the whole pressure field by rho0 g d0 / 2 (0.9 % L2 in the paper's tank at d0 = 0.5 cm);
 * wall particles without fluid neighbors: p = 0, eliminated.
 
+With a blended free surface (``Config.free_surface_width`` > 0, ``interior_weight``) a fluid row
+is s_i (PPE row) + (1 - s_i) D_i (p_i - p_s,i), D_i the row's diagonal, with s_i rising smoothly
+from 0 to 1 across the flag threshold: the system, and so the run, then varies continuously with
+the particle positions (a flag flip is a jump in the solution), which is what gradients and
+finite differences of a run need. Rows with s_i = 0 are eliminated as before.
+
 The operator is not symmetric (SPH(2), c_trans, extrapolation rows), so the default solver is
 BiCGSTAB with Jacobi preconditioning and a warm start from the previous pressure.
 """
@@ -30,13 +36,15 @@ from .operators import Pairs, Stencil, missing_support
 
 
 class PPE(NamedTuple):
-    """The assembled system: matrix stencil (N, K, 1), rhs (N,) (Dirichlet values already moved
-    to it), unknown mask (N,), Dirichlet values (N,) (zero on unknowns)."""
+    """The assembled system A p = rhs, A p = matrix(p) + shift p: matrix stencil (N, K, 1), rhs
+    (N,) (Dirichlet values already moved to it), unknown mask (N,), Dirichlet values (N,) (zero on
+    unknowns), shift (N,) the extra diagonal of blended surface rows (zero elsewhere)."""
 
     matrix: Stencil
     rhs: jax.Array
     unknown: jax.Array
     known: jax.Array
+    shift: jax.Array
 
 
 def rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt):
@@ -47,8 +55,15 @@ def rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt):
 SURFACE_NORMAL_FLOOR = 0.1  # [1/h]: the floor of |m| in the regularized normal of surface_pressure
 
 
+def interior_weight(ratio, beta, width):
+    """s (N,) in [0, 1]: 0 below ratio = beta - width/2, 1 above beta + width/2, a C1 smoothstep
+    between (ratio = <rho>_i / rho0_ref). s < 1/2 exactly where ratio < beta (the flag)."""
+    t = jnp.clip((ratio - beta) / width + 0.5, 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
+
+
 def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0, h):
-    """p_s = rho0 g max(n_y, 0) d0 / 2 on free-surface particles (0 elsewhere).
+    """p_s = rho0 g max(n_y, 0) d0 / 2 where ``free_surface`` (N,) is set (0 elsewhere).
 
     n: the physical outward normal from m = -sum_j V_j grad_w_ij (J applied), normalized with a
     floor, n = m / sqrt(|m|^2 + (0.1 / h)^2). At a flat lattice surface |m| h = 0.56, so n_y =
@@ -63,29 +78,49 @@ def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0, h):
 
 
 def assemble(pr: Pairs, laplacian: Stencil, fluid, free_surface, y_phys, div_vstar, rho,
-             *, rho0, rho0_ref, alpha, dt, gravity, p_surface=None) -> PPE:
+             *, rho0, rho0_ref, alpha, dt, gravity, p_surface=None, interior=None) -> PPE:
     """Builds the PPE on all particles: fluid rows, wall extrapolation rows, Dirichlet values
-    ``p_surface`` (N,) on free-surface particles (None: p = 0)."""
+    ``p_surface`` (N,) on free-surface particles (None: p = 0). With ``interior`` (N,), the
+    weights s of ``interior_weight``, fluid rows are blended (module docstring) and
+    ``free_surface`` is ignored: rows with s = 0 are eliminated."""
     fluid_j = pr.mask & fluid[pr.idx]
     w_f = jnp.where(fluid_j, pr.w, 0.0)
     wall = ~fluid
     wall_active = wall & (jnp.sum(w_f, 1) > 0)
-    unknown = (fluid & ~free_surface) | wall_active
-    coef = jnp.where(fluid[:, None], laplacian.coef[..., 0], -w_f)
+    lap = laplacian.coef[..., 0]
+    rhs_f = rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt)
+    p_s = jnp.zeros_like(rhs_f) if p_surface is None else p_surface
+    shift = jnp.zeros_like(rhs_f)
+    if interior is None:
+        unknown = (fluid & ~free_surface) | wall_active
+    else:
+        s = jnp.where(fluid, interior, 1.0)
+        unknown = (fluid & (s > 0)) | wall_active
+        d = -jnp.sum(lap, 1)  # the diagonal D_i of the fluid row
+        lap = s[:, None] * lap
+        shift = jnp.where(fluid, (1 - s) * d, 0.0)
+        rhs_f = s * rhs_f + (1 - s) * d * p_s
+    coef = jnp.where(fluid[:, None], lap, -w_f)
     dy = jnp.where(pr.mask, y_phys[pr.idx] - y_phys[:, None], 0.0)  # y_f - y_w for wall rows
     rhs_w = rho0 * gravity * jnp.sum(w_f * dy, 1)
-    rhs = jnp.where(fluid, rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt), rhs_w)
+    rhs = jnp.where(fluid, rhs_f, rhs_w)
     matrix = Stencil(pr.idx, coef[..., None])
-    known = jnp.zeros_like(rhs) if p_surface is None else jnp.where(unknown, 0.0, p_surface)
+    known = jnp.where(unknown, 0.0, p_s)
     if p_surface is not None:  # move the known values to the right-hand side
         rhs = rhs - matrix(known)[:, 0]
-    return PPE(matrix, jnp.where(unknown, rhs, 0.0), unknown, known)
+    return PPE(matrix, jnp.where(unknown, rhs, 0.0), unknown, known, shift)
 
 
 def matvec(ppe: PPE, dtype=None):
     """x -> A x restricted to the unknowns (zero on eliminated entries), optionally in ``dtype``."""
     a = ppe.matrix if dtype is None else Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(dtype))
-    return lambda x: jnp.where(ppe.unknown, a(jnp.where(ppe.unknown, x, 0.0))[:, 0], 0.0)
+    shift = ppe.shift if dtype is None else ppe.shift.astype(dtype)
+
+    def apply(x):
+        x = jnp.where(ppe.unknown, x, 0.0)
+        return jnp.where(ppe.unknown, a(x)[:, 0] + shift * x, 0.0)
+
+    return apply
 
 
 def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None):
@@ -97,7 +132,7 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None
     """
     f64 = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
     unknown = ppe.unknown
-    diag = Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(f64)).diagonal()[:, 0]
+    diag = Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(f64)).diagonal()[:, 0] + ppe.shift.astype(f64)
     diag = jnp.where(unknown & (diag != 0), diag, 1.0)
     rhs = ppe.rhs.astype(f64)
     go = lambda m, x0: krylov.solve(matvec(ppe, f64), rhs, x0, method=m, precond=lambda r: r / diag, tol=tol,

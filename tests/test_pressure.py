@@ -40,3 +40,50 @@ def test_surface_value_on_a_flat_lattice_and_bounded_where_the_normal_vanishes()
     value, slope = jax.value_and_grad(p_mid)(-1e-6 * D0)
     assert abs(float(value)) < 1e-2  # m / |m| gives rho0 g d0 / 2 = 490 here
     assert abs(float(slope)) < 10 * 980.0  # ~3.3e3 per cm: 10 h / d0 times the offset's scale
+
+
+def test_interior_weight_ramp():
+    """0 below beta - w/2, 1 above beta + w/2, 1/2 at beta, monotone and C1 at the ends."""
+    r = jnp.linspace(0.9, 1.0, 201)
+    s = np.asarray(pressure.interior_weight(r, 0.97, 0.04))
+    assert np.all(s[np.asarray(r) <= 0.95] == 0) and np.all(s[np.asarray(r) >= 0.99] == 1)
+    assert np.all(np.diff(s) >= 0)
+    np.testing.assert_allclose(float(pressure.interior_weight(0.97, 0.97, 0.04)), 0.5)
+    slope = jax.vmap(jax.grad(lambda x: pressure.interior_weight(x, 0.97, 0.04)))(jnp.asarray([0.95, 0.99]))
+    np.testing.assert_allclose(np.asarray(slope), 0.0, atol=1e-12)
+
+
+def test_blended_surface_rows_keep_a_consistent_field_and_reach_the_flagged_system():
+    """Flat still tank, SPH(2) Laplacian, zero right-hand side, Dirichlet values equal to
+    the exact rho0 g (H - y) on the top two rows. The flagged system (top row eliminated) gives
+    the exact linear field; the blended one must give the same field for any weights s in [0, 1]
+    on those rows (its rows s A p + (1 - s) D (p - p_s) hold for the exact field), and with s = 0
+    it is the flagged system itself. A wrong sign of the extra diagonal or of the Dirichlet term
+    breaks both."""
+    sc = scenes.hydrostatic(rsin=0.0, d0=2.5, width=25.0, depth=25.0)
+    s, c = sc.state, sc.config
+    nbrs = solver.search_for(c).allocate(s.xi, s.zeta)
+    pr = op.pairs(s.xi, s.zeta, jnp.full(s.xi.shape, 2.5**2), nbrs.idx, jnp.asarray(c.h))
+    second = op.sph2(pr, op.corrected_kernel_gradient(pr)).second  # exact on linear fields
+    lap = op.Stencil(pr.idx, second.coef[..., :1] + second.coef[..., 1:2])
+    fluid = s.kind == 0
+    zeta = np.asarray(s.zeta)
+    top = np.asarray(fluid) & (zeta > zeta[np.asarray(fluid)].max() - 0.3 * 2.5)
+    second = np.asarray(fluid) & ~top & (zeta > zeta[np.asarray(fluid)].max() - 1.3 * 2.5)
+    exact = 980.0 * (25.0 - s.zeta)
+    ref = 1.0
+    kw = dict(rho0=1.0, rho0_ref=ref, alpha=0.01, dt=1e-3, gravity=980.0, p_surface=jnp.where(fluid, exact, 0.0))
+    zero, rho = jnp.zeros_like(s.xi), jnp.full(s.xi.shape, ref)
+
+    def solve(interior=None):
+        ppe = pressure.assemble(pr, lap, fluid, jnp.asarray(top), s.zeta, zero, rho, interior=interior, **kw)
+        return np.asarray(pressure.solve(ppe, zero, method="bicgstab", tol=1e-12, maxiter=2000)[0].x)
+
+    f = np.asarray(fluid)
+    flagged = solve()
+    np.testing.assert_allclose(flagged[f], np.asarray(exact)[f], rtol=1e-8, atol=1e-6)
+    rng = np.random.default_rng(0)
+    weights = np.where(top, rng.uniform(0.0, 0.5, top.size), np.where(second, rng.uniform(0.3, 1.0, top.size), 1.0))
+    blended = solve(jnp.asarray(weights))
+    np.testing.assert_allclose(blended[f], np.asarray(exact)[f], rtol=1e-8, atol=1e-6)
+    np.testing.assert_allclose(solve(jnp.where(jnp.asarray(top), 0.0, 1.0))[f], flagged[f], rtol=1e-12, atol=1e-8)
