@@ -79,7 +79,7 @@ def _overrides(args) -> dict:
     out = {"ds_gradient": not args.frozen_ds}
     if args.max_cond:
         out["max_cond"] = args.max_cond
-    if args.fs_width:
+    if args.fs_width is not None:
         out["free_surface_width"] = args.fs_width
     return out
 
@@ -157,7 +157,7 @@ def _fd_check(loss, theta, names, eps=(1e-6,)):
 def tag_of(args) -> str:
     return (("_small" if args.small else f"_d{args.d0:g}" if args.d0 else "") + (f"_pool{args.pool:g}" if args.pool else "")
             + (f"_t{args.t_record:g}" if args.t_record != 1.0 else "") + ("_frozen_ds" if args.frozen_ds else "")
-            + (f"_cond{args.max_cond:g}" if args.max_cond else "") + (f"_fsw{args.fs_width:g}" if args.fs_width else "")
+            + (f"_cond{args.max_cond:g}" if args.max_cond else "") + (f"_fsw{args.fs_width:g}" if args.fs_width is not None else "")
             + ("_check" if args.check_only else ""))
 
 
@@ -235,8 +235,8 @@ def main():
     ap.add_argument("--frozen-ds", action="store_true",
                     help="(a): Config.ds_gradient=False: the dynamic stabilizer held fixed in the gradient")
     ap.add_argument("--max-cond", type=float, default=None, help="(a): Config.max_cond (default 1e6)")
-    ap.add_argument("--fs-width", type=float, default=0.0,
-                    help="(a): Config.free_surface_width (0: flagged Dirichlet rows; > 0: blended, continuous)")
+    ap.add_argument("--fs-width", type=float, default=None,
+                    help="(a): Config.free_surface_width (default 0.05: blended, continuous; 0: flagged Dirichlet rows)")
     ap.add_argument("--fd-eps", type=float, nargs="+", default=[1e-6], help="(a): central-difference steps")
     ap.add_argument("--check-only", action="store_true", help="(a): the gradient check, no fit")
     ap.add_argument("--results", type=Path, default=RESULTS)

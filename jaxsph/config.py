@@ -55,11 +55,13 @@ class Config:
     transformation out (flat bed); min_neighbors / max_cond the correction-matrix guard.
     Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
     surface_offset: Dirichlet value rho0 g max(n_y, 0) d0/2 instead of 0 (jaxsph.pressure).
-    free_surface_width: 0 (default) imposes the Dirichlet value on flagged particles only; > 0
-    blends it into the rows of particles with beta - width/2 < <rho>_i / rho0_ref < beta + width/2
-    (``pressure.interior_weight``; XSPH weighted the same way), so that the run varies
-    continuously with the bed (the gradient setting, README "Gradients"). Flags, shifting and
-    the output keep the threshold beta.
+    free_surface_width: > 0 (default 0.05) blends the Dirichlet value into the PPE rows of
+    flagged particles near the threshold, (beta - width) rho0_ref < <rho>_i < beta rho0_ref
+    (``pressure.interior_weight``; XSPH weighted the same way): the run varies continuously with
+    the particle positions and the bed, and particles that flicker across the threshold (under
+    a steep bed) no longer jump between a Dirichlet value and a PPE row (still tank, d0 = 1.25
+    cm, R = 10 cm: 11 % -> 0.9 % L2, benchmarks/README.md). 0: the Dirichlet value on every
+    flagged particle (the paper's choice).
     clamp_pressure: negative pressures are set to 0 after the solve (fluid and wall rows), as in
     MPS/ISPH free-surface practice: without it the divergence and relaxation terms of thin,
     irregular films (a dam-break front two or three particles deep) give suctions of several
@@ -99,7 +101,7 @@ class Config:
     min_neighbors: int = 6
     max_cond: float = 1e6
     free_surface_beta: float = 0.97
-    free_surface_width: float = 0.0
+    free_surface_width: float = 0.05
     surface_offset: bool = True
     clamp_pressure: bool = True
     ppe_solver: str = "bicgstab"
@@ -143,9 +145,9 @@ class Config:
         if not 0 < self.free_surface_beta < 1:
             raise ValueError(f"Config.free_surface_beta must be in (0, 1), got {self.free_surface_beta!r}")
         w = self.free_surface_width
-        if not (np.isfinite(w) and 0 <= w and self.free_surface_beta + w / 2 <= 1.0):
-            raise ValueError(f"Config.free_surface_width must be >= 0 with beta + width/2 <= 1, got {w!r} "
-                             f"(beta = {self.free_surface_beta!r})")
+        if not (np.isfinite(w) and 0 <= w < self.free_surface_beta):
+            raise ValueError(f"Config.free_surface_width must be in [0, beta = {self.free_surface_beta!r}), "
+                             f"got {w!r}")
         for name in ("ppe_tol", "ppe_accept", "xsph_eps", "ds_distance", "ds_kappa", "shifting_coeff",
                      "shifting_cap", "courant", "max_cond"):
             _positive(name, getattr(self, name))

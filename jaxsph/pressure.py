@@ -17,7 +17,7 @@ Rows:
 
 With a blended free surface (``Config.free_surface_width`` > 0, ``interior_weight``) a fluid row
 is s_i (PPE row) + (1 - s_i) D_i (p_i - p_s,i), D_i the row's diagonal, with s_i rising smoothly
-from 0 to 1 across the flag threshold: the system, and so the run, then varies continuously with
+from 0 at <rho>_i = (beta - width) rho0_ref to 1 at the flag threshold beta rho0_ref: the system, and so the run, then varies continuously with
 the particle positions (a flag flip is a jump in the solution), which is what gradients and
 finite differences of a run need. Rows with s_i = 0 are eliminated as before.
 
@@ -56,9 +56,10 @@ SURFACE_NORMAL_FLOOR = 0.1  # [1/h]: the floor of |m| in the regularized normal 
 
 
 def interior_weight(ratio, beta, width):
-    """s (N,) in [0, 1]: 0 below ratio = beta - width/2, 1 above beta + width/2, a C1 smoothstep
-    between (ratio = <rho>_i / rho0_ref). s < 1/2 exactly where ratio < beta (the flag)."""
-    t = jnp.clip((ratio - beta) / width + 0.5, 0.0, 1.0)
+    """s (N,) in [0, 1] (ratio = <rho>_i / rho0_ref): 0 below beta - width, 1 from beta on (the
+    particles the flag leaves in the PPE), a C1 smoothstep between. Only flagged particles
+    (ratio < beta) get s < 1: the ones near the threshold keep part of their PPE row."""
+    t = jnp.clip((ratio - beta) / width + 1.0, 0.0, 1.0)
     return t * t * (3.0 - 2.0 * t)
 
 

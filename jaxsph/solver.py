@@ -96,11 +96,9 @@ def make_step(config: Config):
         rho = rho0 * op.density(pr, vol, h)
         free = fluid & (rho < config.free_surface_beta * rho0_ref)
         interior = None  # blended free surface: the weight s of the PPE row (Config.free_surface_width)
-        surface = free  # where the Dirichlet value enters
         if config.free_surface_width > 0:
             interior = jnp.where(fluid, pressure.interior_weight(rho / rho0_ref, config.free_surface_beta,
                                                                  config.free_surface_width), 1.0)
-            surface = fluid & (interior < 1)
 
         # predictor (eq. 8 transformed, eq. 19); walls are no-slip, v = 0
         us = s.u + dt * params.nu * lap(s.u)[:, 0]
@@ -111,7 +109,7 @@ def make_step(config: Config):
 
         p_surf = None
         if config.surface_offset:
-            p_surf = pressure.surface_pressure(pr, hp, surface, rho0=rho0, gravity=params.gravity, d0=d0, h=h)
+            p_surf = pressure.surface_pressure(pr, hp, free, rho0=rho0, gravity=params.gravity, d0=d0, h=h)
         ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=rho0_ref,
                                 alpha=params.alpha, dt=dt, gravity=params.gravity, p_surface=p_surf,
                                 interior=interior)

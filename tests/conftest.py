@@ -1,6 +1,16 @@
+import os
+import tempfile
+
+# One persistent compilation cache for the suite and the subprocesses it starts (benchmark smoke
+# runs, notebooks): a program compiled once (the same scene at the same size) is not compiled
+# again. JAX keys entries on the program, its flags and the jax version.
+os.environ.setdefault("JAX_COMPILATION_CACHE_DIR",
+                      os.path.join(tempfile.gettempdir(), f"jaxsph-test-jax-cache-{os.getuid()}"))
+os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "1")
+
 import jax
 
-# Accuracy tests run in float64 (DEVELOPERS.md: float64 in accuracy tests).
+# Accuracy tests run in float64 (float32 accuracy is measured in benchmarks/operators.py).
 jax.config.update("jax_enable_x64", True)
 
 import pytest

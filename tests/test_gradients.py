@@ -2,8 +2,10 @@
 
 A sloshing tank (374 particles, 200 steps) over a sinusoidal bed and over a triangular sill;
 loss = time mean of a gauge depth + half the time mean of another gauge's squared depth. The
-free-surface flags are discrete: the check asserts that the +eps and -eps runs flag the same
-number of particles at every step, so the finite difference sees the same smooth branch.
+gradient setting: no shifting, stabilizer or pressure clamp; the blended free surface (the
+default Config.free_surface_width) keeps the run continuous in the bed: with flagged Dirichlet
+rows (width 0) a flag flip is a jump, and the sill's sign test failed on one (slope -52 at 0.8 of
+the true height, a flag flipping at eps 1e-4).
 """
 import dataclasses
 
@@ -53,9 +55,8 @@ def test_gradient_matches_central_differences(case, report):
     eps = 1e-6
     for field in dataclasses.fields(bed):
         x = float(getattr(bed, field.name))
-        lp, ip = forward(dataclasses.replace(bed, **{field.name: x + eps}))
-        lm, im = forward(dataclasses.replace(bed, **{field.name: x - eps}))
-        assert np.array_equal(ip["free_surface_count"], im["free_surface_count"]), "a flag flipped"
+        lp, _ = forward(dataclasses.replace(bed, **{field.name: x + eps}))
+        lm, _ = forward(dataclasses.replace(bed, **{field.name: x - eps}))
         fd = float(lp - lm) / (2 * eps)
         ad = float(getattr(grad, field.name))
         rel = abs(ad - fd) / max(abs(fd), 1e-12)
@@ -64,13 +65,8 @@ def test_gradient_matches_central_differences(case, report):
 
 
 SIGN_PROBES = {"sinusoidal": "amplitude", "sill": "height"}
-ROUGH = pytest.mark.xfail(strict=True, reason=(
-    "known defect (issue 4 note): at sill height 0.8 the reverse-mode slope dL/dh = -52 agrees with "
-    "central differences (eps 1e-6: -52.1) but comes from a steep local feature of the loss (at eps 1e-4 "
-    "a free-surface flag flips and the secant is +331), while L itself rises from 0.8 to 1.0"))
 
 
-@pytest.mark.parametrize("case", ["sinusoidal", pytest.param("sill", marks=ROUGH)], indirect=True)
 def test_gradient_changes_sign_at_the_true_bed(case, report):
     """Misfit (L(b) - L(true))^2 along one bed parameter p (the sine's amplitude, the sill's
     height): its derivative is < 0 at 0.8 p_true and > 0 at 1.2 p_true (the same compiled

@@ -43,13 +43,14 @@ def test_surface_value_on_a_flat_lattice_and_bounded_where_the_normal_vanishes()
 
 
 def test_interior_weight_ramp():
-    """0 below beta - w/2, 1 above beta + w/2, 1/2 at beta, monotone and C1 at the ends."""
+    """0 below beta - w, 1 from beta on (unflagged particles keep their full row), monotone and
+    C1 at both ends."""
     r = jnp.linspace(0.9, 1.0, 201)
-    s = np.asarray(pressure.interior_weight(r, 0.97, 0.04))
-    assert np.all(s[np.asarray(r) <= 0.95] == 0) and np.all(s[np.asarray(r) >= 0.99] == 1)
-    assert np.all(np.diff(s) >= 0)
-    np.testing.assert_allclose(float(pressure.interior_weight(0.97, 0.97, 0.04)), 0.5)
-    slope = jax.vmap(jax.grad(lambda x: pressure.interior_weight(x, 0.97, 0.04)))(jnp.asarray([0.95, 0.99]))
+    s = np.asarray(pressure.interior_weight(r, 0.97, 0.05))
+    assert np.all(s[np.asarray(r) < 0.92 - 1e-9] == 0) and np.all(s[np.asarray(r) > 0.97 + 1e-9] == 1)
+    assert np.all(np.diff(s) >= 0) and 0 < s[np.argmin(np.abs(np.asarray(r) - 0.945))] < 1
+    np.testing.assert_allclose(float(pressure.interior_weight(0.945, 0.97, 0.05)), 0.5)
+    slope = jax.vmap(jax.grad(lambda x: pressure.interior_weight(x, 0.97, 0.05)))(jnp.asarray([0.92, 0.97]))
     np.testing.assert_allclose(np.asarray(slope), 0.0, atol=1e-12)
 
 
