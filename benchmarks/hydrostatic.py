@@ -72,7 +72,21 @@ def one_run(scheme, rsin, d0, t_end, work: Path, extra: dict):
                              res["diagnosis"] if not res["stable"] else
                              "free-surface break-up" if broke else "L2 error above 5 %")
     res["h5"] = str(h5)
+    res.update(l2_history(h5))
     return res
+
+
+def l2_history(h5) -> dict:
+    """L2 error [fraction] at every snapshot after the first, and its mean over the second half of
+    the run: where the bed is steep the error at one instant fluctuates (two runs of one setting
+    compiled differently, R = 10 cm: 0.9 % and 2.1 % at t_end, 0.65-2.1 % on the way)."""
+    series = []
+    for name in io.snapshot_names(h5)[1:]:
+        s = io.read_snapshot(h5, name)
+        f = s["kind"] == 0
+        series.append(pressure_errors(s["x"][f], s["y"][f], s["p"][f])["l2"])
+    half = series[len(series) // 2:]
+    return {"l2_series": series, "l2_mean_second_half": float(np.mean(half)) if half else None}
 
 
 def batch(mode, args):
@@ -85,7 +99,11 @@ def batch(mode, args):
         for scheme in args.schemes:
             path = OUT / f"{mode}_{tag(scheme, rsin, args.d0, args.t_end, extra)}.json"
             if path.exists():
-                rows.append(json.loads(path.read_text()))
+                r = json.loads(path.read_text())
+                if "l2_series" not in r and Path(r["h5"]).exists():  # runs finished before it was recorded
+                    r.update(l2_history(r["h5"]))
+                    path.write_text(json.dumps(r, indent=2))
+                rows.append(r)
                 continue
             r = one_run(scheme, rsin, args.d0, args.t_end, work, extra)
             r["machine"] = machine()
