@@ -41,8 +41,13 @@ def _allocate(search, s, capacity=None):
 
 
 def with_capacity(search, s, nbrs, k: int):
-    """The list rebuilt at s with exactly k slots per particle (overflow flagged if too few)."""
+    """The list rebuilt at s with k slots per particle (overflow flagged if too few), k capped at
+    the candidate width of the cell list (cell capacity x 9 cells: no particle can have more
+    candidates; asking for more made jax-md's rebuild return a narrower list than the one it
+    replaced, a shape error inside the step)."""
     n = nbrs.idx.shape[0]
+    if nbrs.cell_list_capacity is not None:
+        k = min(k, nbrs.cell_list_capacity * 9)  # 2D: the 3 x 3 cells around a particle
     idx = nbrs.idx[:, :k] if k <= nbrs.idx.shape[1] else jnp.pad(
         nbrs.idx, ((0, 0), (0, k - nbrs.idx.shape[1])), constant_values=n)
     return _rebuilt(search, s, dataclasses.replace(nbrs, idx=idx, max_occupancy=k))

@@ -125,3 +125,17 @@ def test_unconverged_ppe_stops_the_run(tmp_path):
     with pytest.raises(driver.SimulationError, match="pressure Poisson solve did not converge"):
         jaxsph.run(scene, T_END, tmp_path / "ppe.h5", chunk=CHUNK, progress=False)
     assert io.read_snapshot(tmp_path / "ppe.h5")["step"] == 0
+
+
+def test_capacity_request_beyond_the_cell_list_is_capped():
+    """Asking for more slots than the cell list can supply (cell capacity x 9 candidates) gives a
+    list that an update keeps the same width (it once made the rebuild branch narrower than the
+    list: a shape error in a sweep at R = 22 cm)."""
+    scene = scenes.hydrostatic(**ARGS)
+    search = jaxsph.solver.search_for(scene.config)
+    nb = driver._allocate(search, scene.state, capacity=10_000)
+    width = nb.cell_list_capacity * 9
+    assert nb.idx.shape[1] == nb.max_occupancy == width < 10_000
+    moved = scene.state.zeta + 2.0 * scene.config.d0  # beyond the skin: the update rebuilds
+    again = search.update(scene.state.xi, moved, nb)
+    assert again.idx.shape == nb.idx.shape
