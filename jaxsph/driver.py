@@ -34,8 +34,12 @@ class SimulationError(RuntimeError):
 
 def _allocate(search, s, capacity=None):
     """A new list for state s with ``capacity`` slots per particle (default: jax-md's estimate,
-    which has its capacity_multiplier of spare room)."""
+    which has its capacity_multiplier of spare room); the cell list grows with it where needed, so
+    repeated overflows (particles clumping in a cell) are cured by the driver's 1.5x growth."""
     nbrs = search.allocate(s.xi, s.zeta)
+    if capacity is not None and nbrs.cell_list_capacity is not None and capacity > 9 * nbrs.cell_list_capacity:
+        # more slots than the cells can supply (9 cells x cell capacity candidates): grow the cells
+        nbrs = search.allocate(s.xi, s.zeta, extra_capacity=-(-capacity // 9) - nbrs.cell_list_capacity)
     k = nbrs.max_occupancy if capacity is None else capacity
     return with_capacity(search, s, nbrs, k) if k != nbrs.max_occupancy else nbrs
 

@@ -127,15 +127,18 @@ def test_unconverged_ppe_stops_the_run(tmp_path):
     assert io.read_snapshot(tmp_path / "ppe.h5")["step"] == 0
 
 
-def test_capacity_request_beyond_the_cell_list_is_capped():
-    """Asking for more slots than the cell list can supply (cell capacity x 9 candidates) gives a
-    list that an update keeps the same width (it once made the rebuild branch narrower than the
-    list: a shape error in a sweep at R = 22 cm)."""
+def test_capacity_request_beyond_the_cell_list_grows_the_cells():
+    """Asking for more slots than the cell list supplies (cell capacity x 9 candidates) grows the
+    cells: the list has the slots asked for and an update keeps its width (a request beyond the
+    candidate width once made the rebuild narrower than the list: a shape error in a sweep at
+    R = 22 cm; then, capped, overflows that only bigger cells cure stopped the run)."""
     scene = scenes.hydrostatic(**ARGS)
     search = jaxsph.solver.search_for(scene.config)
-    nb = driver._allocate(search, scene.state, capacity=10_000)
-    width = nb.cell_list_capacity * 9
-    assert nb.idx.shape[1] == nb.max_occupancy == width < 10_000
+    width = search.allocate(scene.state.xi, scene.state.zeta).cell_list_capacity * 9
+    nb = driver._allocate(search, scene.state, capacity=3 * width)
+    assert nb.idx.shape[1] == nb.max_occupancy == 3 * width <= nb.cell_list_capacity * 9
     moved = scene.state.zeta + 2.0 * scene.config.d0  # beyond the skin: the update rebuilds
     again = search.update(scene.state.xi, moved, nb)
     assert again.idx.shape == nb.idx.shape
+    capped = driver.with_capacity(search, scene.state, search.allocate(scene.state.xi, scene.state.zeta), 3 * width)
+    assert capped.idx.shape[1] == width and search.update(scene.state.xi, moved, capped).idx.shape[1] == width
