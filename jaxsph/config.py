@@ -60,8 +60,8 @@ class Config:
     (``pressure.interior_weight``; XSPH weighted the same way): the run varies continuously with
     the particle positions and the bed, and particles that flicker across the threshold (under
     a steep bed) no longer jump between a Dirichlet value and a PPE row (still tank, d0 = 1.25
-    cm, R = 10 cm: 11 % -> 0.9 % L2, benchmarks/README.md). 0: the Dirichlet value on every
-    flagged particle (the paper's choice).
+    cm, R = 10 cm, 0.5 s: 11 % -> 0.9-2.1 % L2 in two runs, benchmarks/README.md). 0: the
+    Dirichlet value on every flagged particle (the paper's choice).
     clamp_pressure: negative pressures are set to 0 after the solve (fluid and wall rows), as in
     MPS/ISPH free-surface practice: without it the divergence and relaxation terms of thin,
     irregular films (a dam-break front two or three particles deep) give suctions of several
