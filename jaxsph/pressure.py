@@ -17,9 +17,10 @@ Rows:
 
 With a blended free surface (``Config.free_surface_width`` > 0, ``interior_weight``) a fluid row
 is s_i (PPE row) + (1 - s_i) D_i (p_i - p_s,i), D_i the row's diagonal, with s_i rising smoothly
-from 0 at <rho>_i = (beta - width) rho0_ref to 1 at the flag threshold beta rho0_ref: the system, and so the run, then varies continuously with
-the particle positions (a flag flip is a jump in the solution), which is what gradients and
-finite differences of a run need. Rows with s_i = 0 are eliminated as before.
+from 0 at <rho>_i = (beta - width) rho0_ref to 1 at the flag threshold beta rho0_ref: the
+system, and so the run, then varies continuously with the particle positions (a flag flip is a
+jump in the solution), which is what gradients and finite differences of a run need. Rows with
+s_i = 0 are eliminated as before.
 
 The operator is not symmetric (SPH(2), c_trans, extrapolation rows), so the default solver is
 BiCGSTAB with Jacobi preconditioning and a warm start from the previous pressure.

@@ -131,10 +131,8 @@ def make_step(config: Config):
 
         if config.xsph:
             du, dv = stabilization.xsph(pr, u1, v1, fluid, config.xsph_eps)
-            if interior is None:
-                u1, v1 = jnp.where(free, u1 + du, u1), jnp.where(free, v1 + dv, v1)
-            else:
-                u1, v1 = u1 + (1 - interior) * du, v1 + (1 - interior) * dv
+            xw = free.astype(dtype) if interior is None else 1 - interior  # free-surface particles
+            u1, v1 = u1 + xw * du, v1 + xw * dv
         move_xi = move_zeta = 0.0  # a position rate that is not kept in the velocity
         if config.dynamic_stabilizer:
             normals = stabilization.wall_normals(s.xi, s.zeta, fluid, config.walls)
