@@ -32,26 +32,34 @@ class SimulationError(RuntimeError):
         self.status, self.state, self.path = status, state, path
 
 
+CELLS = 9  # 2D: a particle's candidates come from the 3 x 3 cells around it
+
+
+def _candidate_width(nbrs, default):
+    """Most candidates a particle can have in the list's cell list (cell capacity x CELLS);
+    ``default`` where the list has no cell list."""
+    return default if nbrs.cell_list_capacity is None else nbrs.cell_list_capacity * CELLS
+
+
 def _allocate(search, s, capacity=None):
     """A new list for state s with ``capacity`` slots per particle (default: jax-md's estimate,
     which has its capacity_multiplier of spare room); the cell list grows with it where needed, so
     repeated overflows (particles clumping in a cell) are cured by the driver's 1.5x growth."""
     nbrs = search.allocate(s.xi, s.zeta)
-    if capacity is not None and nbrs.cell_list_capacity is not None and capacity > 9 * nbrs.cell_list_capacity:
-        # more slots than the cells can supply (9 cells x cell capacity candidates): grow the cells
-        nbrs = search.allocate(s.xi, s.zeta, extra_capacity=-(-capacity // 9) - nbrs.cell_list_capacity)
+    if capacity is not None and capacity > _candidate_width(nbrs, capacity):
+        # more slots than the cells can supply: grow the cells
+        nbrs = search.allocate(s.xi, s.zeta, extra_capacity=-(-capacity // CELLS) - nbrs.cell_list_capacity)
     k = nbrs.max_occupancy if capacity is None else capacity
     return with_capacity(search, s, nbrs, k) if k != nbrs.max_occupancy else nbrs
 
 
 def with_capacity(search, s, nbrs, k: int):
     """The list rebuilt at s with k slots per particle (overflow flagged if too few), k capped at
-    the candidate width of the cell list (cell capacity x 9 cells: no particle can have more
+    the candidate width of the cell list (``_candidate_width``: no particle can have more
     candidates; asking for more made jax-md's rebuild return a narrower list than the one it
     replaced, a shape error inside the step)."""
     n = nbrs.idx.shape[0]
-    if nbrs.cell_list_capacity is not None:
-        k = min(k, nbrs.cell_list_capacity * 9)  # 2D: the 3 x 3 cells around a particle
+    k = min(k, _candidate_width(nbrs, k))
     idx = nbrs.idx[:, :k] if k <= nbrs.idx.shape[1] else jnp.pad(
         nbrs.idx, ((0, 0), (0, k - nbrs.idx.shape[1])), constant_values=n)
     return _rebuilt(search, s, dataclasses.replace(nbrs, idx=idx, max_occupancy=k))

@@ -18,9 +18,9 @@ optimizer. Discrete parts of the run (neighbor lists, free-surface flags) are no
 differentiated. OPS shifting switches on free-surface neighborhoods and normalized normals,
 so fits run with ``shifting=False`` and ``clamp_pressure=False`` (the pressure clamp's kink
 breaks the finite-difference agreement), keeping the default blended free surface
-(``free_surface_width=0.05``: a flag flip is then no jump of the run); the dynamic stabilizer (a pair-distance switch)
-is also non-smooth, but without it dam-break fronts and coarse flows push particles through the
-bed, so benchmarks/inverse.py keeps it on for the dam break. tests/test_gradients.py measures
+(``free_surface_width=0.05``: a flag flip is then no jump of the run); the dynamic stabilizer
+(a pair-distance switch) is also non-smooth, but without it dam-break fronts and coarse flows
+push particles through the bed, so benchmarks/inverse.py keeps it on for the dam break. tests/test_gradients.py measures
 agreement with finite differences in that setting with the stabilizer off.
 """
 from __future__ import annotations

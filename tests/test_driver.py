@@ -134,9 +134,9 @@ def test_capacity_request_beyond_the_cell_list_grows_the_cells():
     R = 22 cm; then, capped, overflows that only bigger cells cure stopped the run)."""
     scene = scenes.hydrostatic(**ARGS)
     search = jaxsph.solver.search_for(scene.config)
-    width = search.allocate(scene.state.xi, scene.state.zeta).cell_list_capacity * 9
+    width = search.allocate(scene.state.xi, scene.state.zeta).cell_list_capacity * driver.CELLS
     nb = driver._allocate(search, scene.state, capacity=3 * width)
-    assert nb.idx.shape[1] == nb.max_occupancy == 3 * width <= nb.cell_list_capacity * 9
+    assert nb.idx.shape[1] == nb.max_occupancy == 3 * width <= nb.cell_list_capacity * driver.CELLS
     moved = scene.state.zeta + 2.0 * scene.config.d0  # beyond the skin: the update rebuilds
     again = search.update(scene.state.xi, moved, nb)
     assert again.idx.shape == nb.idx.shape

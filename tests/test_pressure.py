@@ -70,11 +70,10 @@ def test_blended_surface_rows_keep_a_consistent_field_and_reach_the_flagged_syst
     fluid = s.kind == 0
     zeta = np.asarray(s.zeta)
     top = np.asarray(fluid) & (zeta > zeta[np.asarray(fluid)].max() - 0.3 * 2.5)
-    second = np.asarray(fluid) & ~top & (zeta > zeta[np.asarray(fluid)].max() - 1.3 * 2.5)
+    below = np.asarray(fluid) & ~top & (zeta > zeta[np.asarray(fluid)].max() - 1.3 * 2.5)  # second row
     exact = 980.0 * (25.0 - s.zeta)
-    ref = 1.0
-    kw = dict(rho0=1.0, rho0_ref=ref, alpha=0.01, dt=1e-3, gravity=980.0, p_surface=jnp.where(fluid, exact, 0.0))
-    zero, rho = jnp.zeros_like(s.xi), jnp.full(s.xi.shape, ref)
+    kw = dict(rho0=1.0, rho0_ref=1.0, alpha=0.01, dt=1e-3, gravity=980.0, p_surface=jnp.where(fluid, exact, 0.0))
+    zero, rho = jnp.zeros_like(s.xi), jnp.ones_like(s.xi)  # <rho> = rho0_ref: no relaxation term
 
     def solve(interior=None):
         ppe = pressure.assemble(pr, lap, fluid, jnp.asarray(top), s.zeta, zero, rho, interior=interior, **kw)
@@ -84,7 +83,7 @@ def test_blended_surface_rows_keep_a_consistent_field_and_reach_the_flagged_syst
     flagged = solve()
     np.testing.assert_allclose(flagged[f], np.asarray(exact)[f], rtol=1e-8, atol=1e-6)
     rng = np.random.default_rng(0)
-    weights = np.where(top, rng.uniform(0.0, 0.5, top.size), np.where(second, rng.uniform(0.3, 1.0, top.size), 1.0))
+    weights = np.where(top, rng.uniform(0.0, 0.5, top.size), np.where(below, rng.uniform(0.3, 1.0, top.size), 1.0))
     blended = solve(jnp.asarray(weights))
     np.testing.assert_allclose(blended[f], np.asarray(exact)[f], rtol=1e-8, atol=1e-6)
     np.testing.assert_allclose(solve(jnp.where(jnp.asarray(top), 0.0, 1.0))[f], flagged[f], rtol=1e-12, atol=1e-8)
