@@ -133,7 +133,9 @@ def figures(rows, prefix):
 
 VARIANTS = {  # name: (scene arguments); "model no more than a scene needs" pairs
     "2nd-1st R=6": dict(rsin=6.0),
+    "2nd-1st R=6 Jacobi PPE": dict(rsin=6.0, ppe_precond="jacobi"),
     "0th-0th R=6": dict(rsin=6.0, scheme="0th-0th"),
+    "0th-0th R=6 Jacobi PPE": dict(rsin=6.0, scheme="0th-0th", ppe_precond="jacobi"),
     "2nd-1st R=6 no stabilizers": dict(rsin=6.0, xsph=False, dynamic_stabilizer=False, shifting=False),
     "2nd-1st flat, transform compiled out": dict(rsin=0.0),
     "2nd-1st flat, transform computed": dict(rsin=0.0, transform=True),
@@ -148,7 +150,7 @@ def perf(args):
 
     from jaxsph import coordinates as co
     from jaxsph import operators as op
-    from jaxsph import pressure, solver
+    from jaxsph import solver
 
     def setup_fn(config):
         def f(s, nb, params):
@@ -181,8 +183,8 @@ def perf(args):
         n = int(s.xi.size)
         step = solver.make_step(scene.config)
         _, cap = jax.jit(lambda c, p: step(c, p, capture=True))((s, nb), scene.params)
-        t_ppe = best(jax.jit(lambda g: pressure.solve(cap["ppe"], g, method=scene.config.ppe_solver,
-                                                      tol=scene.config.ppe_tol, maxiter=scene.config.ppe_maxiter)), s.p)
+        solve_ppe = solver.ppe_solver(scene.config)
+        t_ppe = best(jax.jit(lambda g: solve_ppe(cap["ppe"], g, s.xi, s.zeta)), s.p)
         t_setup = best(setup_fn(scene.config), s, nb, scene.params)
         upd = jax.jit(search.update)
         t_reuse = best(upd, s.xi, s.zeta, nb)

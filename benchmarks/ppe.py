@@ -1,14 +1,16 @@
 """PPE solver study: the hydrostatic system after a short run, solved by each Krylov method.
 
 For both schemes: matrix asymmetry ||A - A^T||_F / ||A||_F (small case, A materialised), and for
-each method (bicgstab, cg, scipy_gmres, scipy_bicgstab) from a cold start (x0 = 0) and a warm
-start (the previous step's pressure): iterations, true relative residual, wall time.
+each method (bicgstab, cg, scipy_gmres, scipy_bicgstab) and preconditioner (Jacobi, multigrid)
+from a cold start (x0 = 0) and a warm start (the previous step's pressure): iterations, true
+relative residual, wall time.
 
-Usage: python benchmarks/ppe.py [--d0 1.0] [--rsin 6] [--warmup 200]
+Usage: python benchmarks/ppe.py [--d0 1.0] [--rsin 6] [--warmup 200] [--preconds jacobi multigrid]
 """
 from __future__ import annotations
 
 import argparse
+import itertools
 import sys
 import time
 from pathlib import Path
@@ -25,7 +27,7 @@ import jaxsph  # noqa: F401  (float64)
 from jaxsph import pressure, scenes, solver
 
 
-def study(scheme, d0, rsin, warmup, methods, tol):
+def study(scheme, d0, rsin, warmup, methods, tol, preconds):
     scene = scenes.hydrostatic(rsin=rsin, d0=d0, scheme=scheme)
     search = solver.search_for(scene.config)
     nb = search.allocate(scene.state.xi, scene.state.zeta)
@@ -41,17 +43,20 @@ def study(scheme, d0, rsin, warmup, methods, tol):
         out["asymmetry"] = float(np.linalg.norm(a - a.T) / np.linalg.norm(a))
         out["asymmetry_jacobi_scaled"] = float(np.linalg.norm(a / d[:, None] - (a / d[:, None]).T)
                                                / np.linalg.norm(a / d[:, None]))
-    for method in methods:
+    cells = solver.multigrid_cells(scene.config)
+    for method, precond in itertools.product(methods, preconds):
         for start, guess in (("cold", jnp.zeros_like(s.p)), ("warm", s.p)):
-            f = jax.jit(lambda g: pressure.solve(ppe, g, method=method, tol=tol, maxiter=5000))
+            mgr = (cells, s.xi, s.zeta) if precond == "multigrid" else None
+            f = jax.jit(lambda g: pressure.solve(ppe, g, method=method, tol=tol, maxiter=5000, multigrid=mgr))
             r = f(guess)[0]
             jax.block_until_ready(r)
             t0 = time.perf_counter()
-            r = f(guess)[0]
-            jax.block_until_ready(r)
-            out["methods"].append(dict(method=method, start=start, iterations=int(r.iterations),
+            for _ in range(3):
+                r = f(guess)[0]
+                jax.block_until_ready(r)
+            out["methods"].append(dict(method=method, precond=precond, start=start, iterations=int(r.iterations),
                                        residual=float(r.residual), initial_residual=float(r.initial_residual),
-                                       seconds=time.perf_counter() - t0))
+                                       seconds=(time.perf_counter() - t0) / 3))
             print(scheme, out["methods"][-1], flush=True)
     return out
 
@@ -63,10 +68,11 @@ def main():
     ap.add_argument("--warmup", type=int, default=200)
     ap.add_argument("--tol", type=float, default=1e-8)
     ap.add_argument("--methods", nargs="+", default=["bicgstab", "cg", "scipy_gmres", "scipy_bicgstab"])
+    ap.add_argument("--preconds", nargs="+", default=["jacobi", "multigrid"], choices=("jacobi", "multigrid"))
     ap.add_argument("--results", type=Path, default=None, help="where the JSON goes")
     args = ap.parse_args()
-    rows = [study(sch, args.d0, args.rsin, args.warmup, args.methods, args.tol) for sch in ("2nd-1st", "0th-0th")]
-    print(write(f"ppe_d{args.d0:g}_R{args.rsin:g}", {"rows": rows, "tol": args.tol}, *([args.results] if args.results else [])))
+    rows = [study(sch, args.d0, args.rsin, args.warmup, args.methods, args.tol, args.preconds) for sch in ("2nd-1st", "0th-0th")]
+    print(write(f"ppe_d{args.d0:g}_R{args.rsin:g}", {"rows": rows, "tol": args.tol, "preconds": args.preconds}, *([args.results] if args.results else [])))
 
 
 if __name__ == "__main__":

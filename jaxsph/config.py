@@ -19,6 +19,7 @@ from .bathymetry import Bathymetry
 SCHEMES = ("2nd-1st", "0th-0th")  # paper Table 1
 DTYPES = ("float64", "float32")
 DS_MODES = ("velocity", "contact")  # where the dynamic stabilizer's correction goes
+PRECONDS = ("multigrid", "jacobi")  # PPE preconditioners (jaxsph.multigrid, the diagonal)
 
 
 class Params(NamedTuple):
@@ -70,7 +71,9 @@ class Config:
     it False (README "Gradients").
     PPE: ppe_solver (krylov.METHODS), ppe_tol (relative residual target), ppe_accept (a larger
     true residual stops the run), ppe_maxiter, ppe_fallback (a method that redoes a solve whose
-    true residual exceeds ppe_accept, from where it stopped; None: no second try).
+    true residual exceeds ppe_accept, from where it stopped; None: no second try); ppe_precond:
+    "multigrid" (one aggregation V-cycle, ``jaxsph.multigrid``: 10x fewer iterations) or
+    "jacobi".
     Stabilizers (METHOD.md §6), each switchable: xsph / xsph_eps (free-surface particles only);
     dynamic_stabilizer / ds_distance (x d0) / ds_kappa / ds_mode: "velocity" keeps the DS
     correction in the particle velocity (Tsuruta et al.; the default); "contact" only moves the
@@ -109,6 +112,7 @@ class Config:
     ppe_accept: float = 1e-6
     ppe_maxiter: int = 2000
     ppe_fallback: str | None = "scipy_gmres"
+    ppe_precond: str = "multigrid"
     xsph: bool = True
     xsph_eps: float = 0.01
     dynamic_stabilizer: bool = True
@@ -138,6 +142,8 @@ class Config:
             raise ValueError(f"Config.ppe_solver must be one of {METHODS}, got {self.ppe_solver!r}")
         if self.ppe_fallback is not None and self.ppe_fallback not in METHODS:
             raise ValueError(f"Config.ppe_fallback must be None or one of {METHODS}, got {self.ppe_fallback!r}")
+        if self.ppe_precond not in PRECONDS:
+            raise ValueError(f"Config.ppe_precond must be one of {PRECONDS}, got {self.ppe_precond!r}")
         if self.ds_mode not in DS_MODES:
             raise ValueError(f"Config.ds_mode must be one of {DS_MODES}, got {self.ds_mode!r}")
         if self.dtype not in DTYPES:

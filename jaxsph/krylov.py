@@ -92,30 +92,32 @@ def _cg(a, b, x0, m, tol, maxiter):
     return x, k
 
 
-def _implicit(kernel, matvec, b, x0, precond, tol, maxiter, symmetric):
+def _implicit(kernel, matvec, b, x0, precond, precond_t, tol, maxiter, symmetric):
     """Wraps a Krylov kernel in custom_linear_solve (implicit differentiation)."""
 
     def solve(a, rhs):
         return kernel(a, rhs, lax.stop_gradient(x0), precond, tol, maxiter)
 
     def transpose_solve(at, rhs):
-        # the Jacobi preconditioner is diagonal, hence its own transpose
-        return kernel(at, rhs, jnp.zeros_like(rhs), precond, tol, maxiter)
+        return kernel(at, rhs, jnp.zeros_like(rhs), precond_t, tol, maxiter)
 
     return lax.custom_linear_solve(matvec, b, solve, transpose_solve=transpose_solve,
                                    symmetric=symmetric, has_aux=True)
 
 
-def solve(matvec, b, x0, *, method="bicgstab", precond=None, tol=1e-8, maxiter=1000,
+def solve(matvec, b, x0, *, method="bicgstab", precond=None, precond_t=None, tol=1e-8, maxiter=1000,
           restart=50) -> SolveResult:
-    """Solves A x = b for a linear ``matvec``; b, x0 (n,). precond: x -> M x (e.g. Jacobi)."""
+    """Solves A x = b for a linear ``matvec``; b, x0 (n,). precond: x -> M x (e.g. Jacobi);
+    precond_t: x -> M^T x for the transposed solves of reverse mode (None: M, right for a
+    diagonal M; any preconditioner gives the same gradient, M^T only converges fastest)."""
     if method not in METHODS:
         raise ValueError(f"PPE solver must be one of {METHODS}, got {method!r}")
     m = precond if precond is not None else (lambda v: v)
+    mt = precond_t if precond_t is not None else m
     if method == "bicgstab":
-        x, k = _implicit(_bicgstab, matvec, b, x0, m, tol, maxiter, False)
+        x, k = _implicit(_bicgstab, matvec, b, x0, m, mt, tol, maxiter, False)
     elif method == "cg":
-        x, k = _implicit(_cg, matvec, b, x0, m, tol, maxiter, True)
+        x, k = _implicit(_cg, matvec, b, x0, m, mt, tol, maxiter, True)
     else:
         kw = dict(x0=x0, tol=tol, atol=0.0, maxiter=maxiter, M=m)
         if method == "scipy_gmres":

@@ -33,6 +33,7 @@ import jax
 import jax.numpy as jnp
 
 from . import krylov
+from . import multigrid as mg
 from .operators import Pairs, Stencil, missing_support
 
 
@@ -125,8 +126,10 @@ def matvec(ppe: PPE, dtype=None):
     return apply
 
 
-def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None):
-    """Solves the PPE in float64 (matrix-free, Jacobi-preconditioned, warm-started).
+def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None, multigrid=None):
+    """Solves the PPE in float64 (matrix-free, warm-started), Jacobi-preconditioned or, with
+    ``multigrid`` = (grid, xi, zeta) (a ``jaxsph.multigrid.Grid`` and the computational
+    positions (N,)), preconditioned by one aggregation V-cycle.
 
     With ``fallback`` (a krylov method) and ``accept``: a solve whose true residual exceeds
     ``accept`` (a BiCGSTAB breakdown or stagnation) is redone with the fallback method, started
@@ -134,11 +137,19 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None
     """
     f64 = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
     unknown = ppe.unknown
-    diag = Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(f64)).diagonal()[:, 0] + ppe.shift.astype(f64)
+    a64 = Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(f64))
+    diag = a64.diagonal()[:, 0] + ppe.shift.astype(f64)
     diag = jnp.where(unknown & (diag != 0), diag, 1.0)
     rhs = ppe.rhs.astype(f64)
-    go = lambda m, x0: krylov.solve(matvec(ppe, f64), rhs, x0, method=m, precond=lambda r: r / diag, tol=tol,
-                                    maxiter=maxiter)
+    a = matvec(ppe, f64)
+    m = mt = lambda r: r / diag  # Jacobi: its own transpose
+    if multigrid is not None:
+        g, xi, zeta = multigrid
+        h = mg.setup(g, a64, unknown, diag, xi, zeta)
+        m = mg.preconditioner(g, h, a)
+        mt = lambda r: jax.linear_transpose(m, r)(r)[0]
+    go = lambda meth, x0: krylov.solve(a, rhs, x0, method=meth, precond=m, precond_t=mt, tol=tol,
+                                       maxiter=maxiter)
     res = go(method, jnp.where(unknown, p_guess, 0.0).astype(f64))
     used = jnp.zeros((), bool)
     if fallback is not None:

@@ -27,6 +27,7 @@ from . import coordinates as co
 from . import kernels
 from . import operators as op
 from . import gauges, pressure, stabilization
+from . import multigrid as mg
 from . import state as st
 from .config import Config, Params
 from .neighbors import NeighborSearch, overflowed
@@ -47,6 +48,25 @@ def reference_density(config: Config, rho0=1.0) -> float:
         return float(rho0 * np.sum(np.asarray(kernels.w(jnp.asarray(r), config.h))) * config.d0**2)
 
 
+def multigrid_cells(config: Config, factor=2.0) -> mg.Grid:
+    """The multigrid cell hierarchy of a configuration (box, d0, the neighbor list's reach)."""
+    reach = kernels.SUPPORT * config.h + config.skin * config.d0
+    return mg.grid(config.box_lower, config.box_upper, config.d0, reach, factor)
+
+
+def ppe_solver(config: Config):
+    """solve(ppe, p_guess, xi, zeta) -> (SolveResult, used_fallback): the configured PPE solve
+    (method, tolerance, fallback, preconditioner; the multigrid cells fixed by the box)."""
+    cells = multigrid_cells(config) if config.ppe_precond == "multigrid" else None
+
+    def solve(ppe, p_guess, xi, zeta):
+        return pressure.solve(ppe, p_guess, method=config.ppe_solver, tol=config.ppe_tol,
+                              maxiter=config.ppe_maxiter, fallback=config.ppe_fallback,
+                              accept=config.ppe_accept, multigrid=None if cells is None else (cells, xi, zeta))
+
+    return solve
+
+
 def make_step(config: Config):
     """Returns step((state, nbrs), params) -> ((state, nbrs), info), pure and jittable."""
     search = search_for(config)
@@ -55,6 +75,7 @@ def make_step(config: Config):
     lattice_ratio = reference_density(config)  # rho0_ref / rho0
     guard = dict(min_neighbors=config.min_neighbors, max_cond=config.max_cond)
     xi_min, xi_max, zeta_min = config.walls
+    solve_ppe = ppe_solver(config)
 
     def step(carry, params: Params, capture: bool = False):
         """capture=True also returns the assembled PPE in info["ppe"] (for solver studies)."""
@@ -113,9 +134,7 @@ def make_step(config: Config):
         ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=rho0_ref,
                                 alpha=params.alpha, dt=dt, gravity=params.gravity, p_surface=p_surf,
                                 interior=interior)
-        sol, fell_back = pressure.solve(ppe, s.p, method=config.ppe_solver, tol=config.ppe_tol,
-                                        maxiter=config.ppe_maxiter, fallback=config.ppe_fallback,
-                                        accept=config.ppe_accept)
+        sol, fell_back = solve_ppe(ppe, s.p, s.xi, s.zeta)
         p_new = sol.x.astype(dtype)
         if config.clamp_pressure:  # no tension at a free surface (Config.clamp_pressure)
             p_new = jnp.maximum(p_new, 0.0)

@@ -1,0 +1,95 @@
+"""The aggregation multigrid preconditioner of the PPE (jaxsph.multigrid), float64.
+
+The system is the 2nd-1st PPE of the wavy-bottom tank (R = 6 cm, d0 = 1.25 cm, three levels)
+one step in: fluid, wall and blended surface rows, non-symmetric."""
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jaxsph import multigrid as mg
+from jaxsph import pressure, scenes, solver
+
+
+@pytest.fixture(scope="module")
+def system():
+    sc = scenes.hydrostatic(rsin=6.0, d0=1.25)
+    c, s = sc.config, sc.state
+    nbrs = solver.search_for(c).allocate(s.xi, s.zeta)
+    step = solver.make_step(c)
+    (s1, nbrs), info = jax.jit(lambda cr, p: step(cr, p, capture=True))((s, nbrs), sc.params)
+    ppe = info["ppe"]
+    g = solver.multigrid_cells(c)
+    diag = ppe.matrix.diagonal()[:, 0] + ppe.shift
+    diag = jnp.where(ppe.unknown & (diag != 0), diag, 1.0)
+    h = mg.setup(g, ppe.matrix, ppe.unknown, diag, s.xi, s.zeta)
+    return dict(ppe=ppe, grid=g, hier=h, diag=diag, state=s, p=s1.p)
+
+
+def test_hierarchy_shapes_and_galerkin_coarse_operator(system):
+    """Levels halve the cells down to <= COARSEST; the level-1 operator is exactly P^T D^-1 A P
+    (P: piecewise constant on the 2 d0 cells), tested on a random coarse vector, and level 2
+    is the same product of level 1."""
+    g, h, ppe, diag = system["grid"], system["hier"], system["ppe"], system["diag"]
+    sizes = [nx * nz for nx, nz in g.shapes]
+    assert len(sizes) == 3 and all(a > b for a, b in zip(sizes, sizes[1:])) and sizes[-1] <= mg.COARSEST
+    n1 = sizes[0]
+    a = pressure.matvec(ppe)
+    xc = jax.random.normal(jax.random.PRNGKey(0), (n1,))
+    fine = jnp.where(ppe.unknown, jnp.pad(xc, (0, 1))[h.agg], 0.0)
+    expected = jax.ops.segment_sum(jnp.where(ppe.unknown, a(fine) / diag, 0.0), h.agg, n1 + 1)[:n1]
+    np.testing.assert_allclose(np.asarray(mg._apply(h.coef[0], g.nbr[0], xc)), np.asarray(expected),
+                               rtol=1e-12, atol=1e-12 * float(jnp.max(jnp.abs(expected))))
+    n2 = sizes[1]
+    x2 = jax.random.normal(jax.random.PRNGKey(1), (n2,))
+    up = mg._apply(h.coef[0], g.nbr[0], x2[g.parent[0]])
+    np.testing.assert_allclose(np.asarray(mg._apply(h.coef[1], g.nbr[1], x2)),
+                               np.asarray(jax.ops.segment_sum(up, g.parent[0], n2)), rtol=1e-11, atol=1e-11)
+
+
+def test_preconditioned_solve_agrees_with_jacobi_in_far_fewer_iterations(system):
+    """Same solution to the tolerance, true residual below it, at least 4x fewer BiCGSTAB
+    iterations than with Jacobi, cold and warm started."""
+    ppe, g, s = system["ppe"], system["grid"], system["state"]
+    for guess in (jnp.zeros_like(system["p"]), s.p):
+        jac, _ = pressure.solve(ppe, guess, method="bicgstab", tol=1e-10, maxiter=3000)
+        mgr, _ = pressure.solve(ppe, guess, method="bicgstab", tol=1e-10, maxiter=3000, multigrid=(g, s.xi, s.zeta))
+        assert float(mgr.residual) <= 1e-10 and float(jac.residual) <= 1e-10
+        scale = float(jnp.max(jnp.abs(jac.x)))
+        np.testing.assert_allclose(np.asarray(mgr.x), np.asarray(jac.x), atol=1e-7 * scale)
+        assert 4 * int(mgr.iterations) <= int(jac.iterations), (int(mgr.iterations), int(jac.iterations))
+
+
+def test_preconditioner_is_linear_with_a_transpose_and_leaves_the_gradient_alone(system):
+    """M is linear and <M x, y> = <x, M^T y> with M^T from jax.linear_transpose (what the
+    transposed solves of reverse mode use); the gradient of a loss of the solved pressure with
+    respect to the right-hand side's scale equals Jacobi's and the exact value (the pressure is
+    linear in that scale on the unknowns: dL/ds = sum_i w_i cos(p_i / 1e4) p_i / 1e4)."""
+    ppe, g, h, s = system["ppe"], system["grid"], system["hier"], system["state"]
+    m = mg.preconditioner(g, h, pressure.matvec(ppe))
+    kx, ky = jax.random.split(jax.random.PRNGKey(2))
+    x = jnp.where(ppe.unknown, jax.random.normal(kx, s.p.shape), 0.0)
+    y = jnp.where(ppe.unknown, jax.random.normal(ky, s.p.shape), 0.0)
+    np.testing.assert_allclose(np.asarray(m(2.0 * x - 3.0 * y)), np.asarray(2.0 * m(x) - 3.0 * m(y)), rtol=1e-9,
+                               atol=1e-12 * float(jnp.max(jnp.abs(m(x)))))
+    mt = jax.linear_transpose(m, x)
+    np.testing.assert_allclose(float(jnp.vdot(m(x), y)), float(jnp.vdot(x, mt(y)[0])), rtol=1e-10)
+
+    def loss(scale, multi):
+        r, _ = pressure.solve(ppe._replace(rhs=ppe.rhs * scale), s.p, method="bicgstab", tol=1e-11, maxiter=3000,
+                              multigrid=(g, s.xi, s.zeta) if multi else None)
+        return jnp.sum(jnp.sin(r.x / 1e4) * w), r.x
+
+    w = jnp.where(ppe.unknown, jnp.arange(s.p.size), 0.0) / s.p.size  # the unknowns (Dirichlet values do not scale)
+
+    g_mg, p = jax.grad(loss, has_aux=True)(1.0, True)
+    g_jac = jax.grad(loss, has_aux=True)(1.0, False)[0]
+    exact = jnp.sum(jnp.cos(p / 1e4) * p / 1e4 * w)
+    assert float(g_mg) != 0.0
+    np.testing.assert_allclose(float(g_mg), float(g_jac), rtol=1e-7)
+    np.testing.assert_allclose(float(g_mg), float(exact), rtol=1e-7)
+
+
+def test_unknown_preconditioner_is_refused():
+    with pytest.raises(ValueError, match="ppe_precond must be one of"):
+        scenes.hydrostatic(rsin=0.0, d0=2.5, ppe_precond="ilu")
