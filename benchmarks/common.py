@@ -71,3 +71,32 @@ def sloshing_over_sill(d0, bed, **config):
 
     return scenes.sloshing(width=40.0, depth=10.0, amplitude=1.5, d0=d0, bathymetry=bed,
                            gauges=(("A", 30.0), ("B", 36.0)), shifting=False, clamp_pressure=False, **config)
+
+
+def alternate(scenes: dict, steps: int, repeats: int) -> dict:
+    """Times a chunk of ``steps`` steps of each scene (name -> jaxsph Scene), the scenes taken in
+    turn ``repeats`` times in one process (so machine noise hits them alike). Returns name ->
+    dict(ms_per_step (best chunk), us_per_particle_step, compile_and_first_s, ppe_iterations_mean)."""
+    import jax
+    import numpy as np
+
+    from jaxsph import solver
+    from jaxsph.driver import _allocate
+
+    cases = {}
+    for name, sc in scenes.items():
+        nb = _allocate(solver.search_for(sc.config), sc.state)
+        t0 = time.perf_counter()
+        _, info = jax.block_until_ready(solver.simulate_jit(sc.config, sc.params, sc.state, nb, steps))
+        cases[name] = dict(scene=sc, nbrs=nb, first=time.perf_counter() - t0, times=[],
+                           iterations=float(np.mean(np.asarray(info["ppe_iterations"]))))
+    for _ in range(repeats):
+        for c in cases.values():
+            sc = c["scene"]
+            t0 = time.perf_counter()
+            jax.block_until_ready(solver.simulate_jit(sc.config, sc.params, sc.state, c["nbrs"], steps))
+            c["times"].append(time.perf_counter() - t0)
+    return {name: dict(ms_per_step=1e3 * min(c["times"]) / steps,
+                       us_per_particle_step=1e6 * min(c["times"]) / steps / c["scene"].state.xi.size,
+                       compile_and_first_s=c["first"], ppe_iterations_mean=c["iterations"])
+            for name, c in cases.items()}

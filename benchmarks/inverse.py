@@ -155,7 +155,9 @@ def _fd_check(loss, theta, names, eps=(1e-6,)):
 
 
 def tag_of(args) -> str:
-    return (("_small" if args.small else f"_d{args.d0:g}" if args.d0 else "") + (f"_pool{args.pool:g}" if args.pool else "")
+    spline = args.case == "spline" and not args.small
+    return ((("_ds" if args.ds else "") + (f"_{args.steps}steps" if args.steps != 300 else "") if spline else "")
+            + ("_small" if args.small else f"_d{args.d0:g}" if args.d0 else "") + (f"_pool{args.pool:g}" if args.pool else "")
             + (f"_t{args.t_record:g}" if args.t_record != 1.0 else "") + ("_frozen_ds" if args.frozen_ds else "")
             + (f"_cond{args.max_cond:g}" if args.max_cond else "") + (f"_fsw{args.fs_width:g}" if args.fs_width is not None else "")
             + ("_check" if args.check_only else ""))
@@ -197,7 +199,7 @@ def spline_case(args):
         xs = np.linspace(20.0 / (2 * m), 20.0 - 20.0 / (2 * m), m)
         sc = scenes.sloshing(width=20.0, depth=10.0, amplitude=1.0, d0=d0, bathymetry=make_bed(jnp.zeros(7)),
                              gauges=tuple((f"g{i}", float(x)) for i, x in enumerate(xs)), shifting=False, clamp_pressure=False,
-                             dynamic_stabilizer=args.ds)
+                             dynamic_stabilizer=args.ds, **_overrides(args))
         observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()), capacity_factor=3.0)
         obs = _recorder(observe, truth)(truth)
         loss = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.mean((info["gauges"] - obs) ** 2) * 1e2,
@@ -233,10 +235,10 @@ def main():
     ap.add_argument("--ds", action="store_true", help="(b): dynamic stabilizer on (default off: a smooth map)")
     ap.add_argument("--d0", type=float, default=None, help="(a): particle spacing [cm] (default 0.5)")
     ap.add_argument("--frozen-ds", action="store_true",
-                    help="(a): Config.ds_gradient=False: the dynamic stabilizer held fixed in the gradient")
-    ap.add_argument("--max-cond", type=float, default=None, help="(a): Config.max_cond (default 1e6)")
+                    help="(a, b): Config.ds_gradient=False: the dynamic stabilizer held fixed in the gradient")
+    ap.add_argument("--max-cond", type=float, default=None, help="(a, b): Config.max_cond (default 1e6)")
     ap.add_argument("--fs-width", type=float, default=None,
-                    help="(a): Config.free_surface_width (default 0.05: blended, continuous; 0: flagged Dirichlet rows)")
+                    help="(a, b): Config.free_surface_width (default 0.05: blended, continuous; 0: flagged Dirichlet rows)")
     ap.add_argument("--fd-eps", type=float, nargs="+", default=[1e-6], help="(a): central-difference steps")
     ap.add_argument("--check-only", action="store_true", help="(a): the gradient check, no fit")
     ap.add_argument("--results", type=Path, default=RESULTS)

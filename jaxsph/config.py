@@ -19,7 +19,7 @@ from .bathymetry import Bathymetry
 SCHEMES = ("2nd-1st", "0th-0th")  # paper Table 1
 DTYPES = ("float64", "float32")
 DS_MODES = ("velocity", "contact")  # where the dynamic stabilizer's correction goes
-PRECONDS = ("multigrid", "jacobi")  # PPE preconditioners (jaxsph.multigrid, the diagonal)
+PRECONDS = ("auto", "multigrid", "jacobi")  # PPE preconditioners (jaxsph.multigrid, the diagonal)
 
 
 class Params(NamedTuple):
@@ -72,8 +72,9 @@ class Config:
     PPE: ppe_solver (krylov.METHODS), ppe_tol (relative residual target), ppe_accept (a larger
     true residual stops the run), ppe_maxiter, ppe_fallback (a method that redoes a solve whose
     true residual exceeds ppe_accept, from where it stopped; None: no second try); ppe_precond:
-    "multigrid" (one aggregation V-cycle, ``jaxsph.multigrid``: 10x fewer iterations) or
-    "jacobi".
+    "multigrid" (one aggregation V-cycle, ``jaxsph.multigrid``: ~10x fewer iterations, each
+    ~3.5x dearer), "jacobi", or "auto" (default: multigrid where ``multigrid.worthwhile``, i.e.
+    for enough particles in a box that is not mostly air).
     Stabilizers (METHOD.md §6), each switchable: xsph / xsph_eps (free-surface particles only);
     dynamic_stabilizer / ds_distance (x d0) / ds_kappa / ds_mode: "velocity" keeps the DS
     correction in the particle velocity (Tsuruta et al.; the default); "contact" only moves the
@@ -112,7 +113,7 @@ class Config:
     ppe_accept: float = 1e-6
     ppe_maxiter: int = 2000
     ppe_fallback: str | None = "scipy_gmres"
-    ppe_precond: str = "multigrid"
+    ppe_precond: str = "auto"
     xsph: bool = True
     xsph_eps: float = 0.01
     dynamic_stabilizer: bool = True

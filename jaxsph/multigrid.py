@@ -30,6 +30,8 @@ import numpy as np
 from jax import lax
 
 COARSEST = 128  # cells at most on the level solved by a dense inverse
+AUTO_MIN_PARTICLES = 2000  # "auto": multigrid from this many particles ...
+AUTO_MAX_CELLS_PER_PARTICLE = 0.5  # ... if the level-1 cells are at most this many per particle
 OMEGA = 0.7  # Jacobi weight of the smoother
 GAMMA = 1.5  # weight of the fine level's coarse correction (piecewise-constant P undershoots)
 
@@ -92,6 +94,18 @@ def grid(box_lower, box_upper, d0, reach, factor=2.0) -> Grid:
         radius.append(r_next)
     return Grid(tuple(float(v) for v in box_lower), cell, tuple(shapes), tuple(radius), tuple(nbrs),
                 tuple(parents), tuple(dests))
+
+
+def worthwhile(g: Grid, n: int) -> bool:
+    """Whether the V-cycle is likely to pay for n particles (Config.ppe_precond = "auto").
+
+    Its level-1 cells cover the whole neighbor-search box, so where the box is mostly air (the
+    flumes: 1.3-1.5 cells per particle) the coarse levels cost about as much as the particles and
+    the step was 0.67-0.70x as fast as with Jacobi; at 634 particles (hydrostatic, d0 = 2.5 cm) the
+    fixed costs of the cycle outweigh the saved iterations; the tank at 3,000 and 11,000 particles
+    (0.42 / 0.35 cells per particle) ran 1.36x / 2.4x faster (benchmarks/precond_cost.py)."""
+    nx, nz = g.shapes[0]
+    return n >= AUTO_MIN_PARTICLES and nx * nz <= AUTO_MAX_CELLS_PER_PARTICLE * n
 
 
 class Hierarchy(NamedTuple):

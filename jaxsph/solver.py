@@ -56,13 +56,15 @@ def multigrid_cells(config: Config, factor=2.0) -> mg.Grid:
 
 def ppe_solver(config: Config):
     """solve(ppe, p_guess, xi, zeta) -> (SolveResult, used_fallback): the configured PPE solve
-    (method, tolerance, fallback, preconditioner; the multigrid cells fixed by the box)."""
-    cells = multigrid_cells(config) if config.ppe_precond == "multigrid" else None
+    (method, tolerance, fallback, preconditioner; the multigrid cells fixed by the box; "auto"
+    decides from the particle count, a static shape, when the step is traced)."""
+    cells = multigrid_cells(config) if config.ppe_precond != "jacobi" else None
 
     def solve(ppe, p_guess, xi, zeta):
+        use = cells is not None and (config.ppe_precond == "multigrid" or mg.worthwhile(cells, xi.shape[0]))
         return pressure.solve(ppe, p_guess, method=config.ppe_solver, tol=config.ppe_tol,
                               maxiter=config.ppe_maxiter, fallback=config.ppe_fallback,
-                              accept=config.ppe_accept, multigrid=None if cells is None else (cells, xi, zeta))
+                              accept=config.ppe_accept, multigrid=(cells, xi, zeta) if use else None)
 
     return solve
 

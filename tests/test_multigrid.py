@@ -13,7 +13,7 @@ from jaxsph import pressure, scenes, solver
 
 @pytest.fixture(scope="module")
 def system():
-    sc = scenes.hydrostatic(rsin=6.0, d0=1.25)
+    sc = scenes.hydrostatic(rsin=6.0, d0=1.25, ppe_precond="multigrid")  # "auto" would pick Jacobi here
     c, s = sc.config, sc.state
     nbrs = solver.search_for(c).allocate(s.xi, s.zeta)
     step = solver.make_step(c)
@@ -23,7 +23,7 @@ def system():
     diag = ppe.matrix.diagonal()[:, 0] + ppe.shift
     diag = jnp.where(ppe.unknown & (diag != 0), diag, 1.0)
     h = mg.setup(g, ppe.matrix, ppe.unknown, diag, s.xi, s.zeta)
-    return dict(ppe=ppe, grid=g, hier=h, diag=diag, state=s, p=s1.p)
+    return dict(ppe=ppe, grid=g, hier=h, diag=diag, state=s, p=s1.p, iterations=int(info["ppe_iterations"]))
 
 
 def test_hierarchy_shapes_and_galerkin_coarse_operator(system):
@@ -49,8 +49,13 @@ def test_hierarchy_shapes_and_galerkin_coarse_operator(system):
 
 def test_preconditioned_solve_agrees_with_jacobi_in_far_fewer_iterations(system):
     """Same solution to the tolerance, true residual below it, at least 4x fewer BiCGSTAB
-    iterations than with Jacobi, cold and warm started."""
+    iterations than with Jacobi, cold and warm started; the step itself (which solved with the
+    V-cycle) gives the pressure of a Jacobi solve of its system."""
     ppe, g, s = system["ppe"], system["grid"], system["state"]
+    jac, _ = pressure.solve(ppe, s.p, method="bicgstab", tol=1e-10, maxiter=3000)
+    scale = float(jnp.max(jnp.abs(jac.x)))
+    np.testing.assert_allclose(np.asarray(system["p"]), np.maximum(np.asarray(jac.x), 0.0), atol=1e-6 * scale)
+    assert 0 < system["iterations"] < 40
     for guess in (jnp.zeros_like(system["p"]), s.p):
         jac, _ = pressure.solve(ppe, guess, method="bicgstab", tol=1e-10, maxiter=3000)
         mgr, _ = pressure.solve(ppe, guess, method="bicgstab", tol=1e-10, maxiter=3000, multigrid=(g, s.xi, s.zeta))
@@ -90,6 +95,11 @@ def test_preconditioner_is_linear_with_a_transpose_and_leaves_the_gradient_alone
     np.testing.assert_allclose(float(g_mg), float(exact), rtol=1e-7)
 
 
-def test_unknown_preconditioner_is_refused():
+def test_unknown_preconditioner_is_refused_and_auto_picks_by_size():
+    """"auto": Jacobi for a few hundred particles and for a flume box that is mostly air,
+    multigrid for the paper's tank at d0 = 1 cm (benchmarks/precond_cost.py)."""
     with pytest.raises(ValueError, match="ppe_precond must be one of"):
         scenes.hydrostatic(rsin=0.0, d0=2.5, ppe_precond="ilu")
+    pick = lambda sc: mg.worthwhile(solver.multigrid_cells(sc.config), sc.state.xi.size)
+    assert pick(scenes.hydrostatic(rsin=6.0, d0=1.0)) and not pick(scenes.hydrostatic(rsin=6.0, d0=2.5))
+    assert not pick(scenes.cadam_bump(d0=0.1))

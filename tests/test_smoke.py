@@ -50,6 +50,11 @@ def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     ppe = json.loads((tmp_path / "ppe_d2.5_R6.json").read_text())["rows"]
     assert all(m["residual"] < 1e-6 for row in ppe for m in row["methods"])
+    assert {m["precond"] for row in ppe for m in row["methods"]} == {"jacobi", "multigrid"}
+    r = run(ROOT / "benchmarks" / "precond_cost.py", "--small", "--steps", "5", "--repeats", "1", "--results", tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    row = json.loads((tmp_path / "precond_cost_small.json").read_text())["rows"][0]
+    assert row["multigrid"]["ppe_iterations_mean"] < row["jacobi"]["ppe_iterations_mean"] and row["speedup"] > 0
 
 
 def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path):
