@@ -19,7 +19,8 @@ Config.ds_gradient=False and Config.max_cond (the gradient settings of benchmark
 (b) A sloshing tank 20 cm wide, 10 cm deep, over a natural cubic spline with 7 knots; the fit
 starts from a flat bed and sees the free-surface level at M = 2, 4, 8 gauges; reports the error
 per knot against M. Shifting and (unless --ds) the dynamic stabilizer are off: with the
-stabilizer on, the gradient norm of this case reached 1e6-1e11 (a non-smooth map).
+stabilizer on, the gradient norm of this case reached 1e6-1e11 (a non-smooth map); --frozen-ds
+and --max-cond apply here as in (a').
 Each run writes benchmarks/results/inverse_<case>.json and .png with the wall time of each fit.
 Fits run with OPS shifting off (jaxsph.inverse explains why); in (a) the dynamic stabilizer is
 on (without it the dam-break front goes through the bed) and the gradient at the starting point
