@@ -32,10 +32,13 @@ def main():
     ap.add_argument("--steps", type=int, default=40)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--small", action="store_true")
+    ap.add_argument("--scenes", nargs="+", default=None, help="a subset of the scene names")
     ap.add_argument("--results", type=Path, default=RESULTS)
     args = ap.parse_args()
     rows = []
     for name, (make, kw) in (SMALL if args.small else SCENES).items():
+        if args.scenes and name not in args.scenes:
+            continue
         pair = {p: make(**kw, ppe_precond=p) for p in ("multigrid", "jacobi")}
         r = alternate(pair, args.steps, args.repeats)
         rows.append(dict(scene=name, particles=int(pair["jacobi"].state.xi.size), **r,

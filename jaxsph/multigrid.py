@@ -7,7 +7,8 @@ method only has to fix what the cycle leaves.
 
 Coarsening: the particles' computational positions (xi, zeta) are binned into square cells of
 2 d0 (level 1), then 4 d0, 8 d0, ... (each cell the union of 2 x 2 cells below it), fixed by the
-neighbor-search box, so every level has a static size. The prolongation P is piecewise constant
+neighbor-search box, so every level has a static size; level 1 keeps only its occupied cells (at
+most ``capacity``), the coarser grids are whole. The prolongation P is piecewise constant
 (unsmoothed aggregation); the coarse operators are Galerkin products C = P^T (D^-1 A) P of the
 Jacobi-scaled system, stored as (cells, (2 r + 1)^2) stencils over neighboring cells; the
 coarsest level (<= ``COARSEST`` cells) is solved with a dense inverse. Smoother: weighted Jacobi,
@@ -99,9 +100,9 @@ def grid(box_lower, box_upper, d0, reach, factor=2.0) -> Grid:
 def worthwhile(g: Grid, n: int) -> bool:
     """Whether the V-cycle is likely to pay for n particles (Config.ppe_precond = "auto").
 
-    Its level-1 cells cover the whole neighbor-search box, so where the box is mostly air (the
-    flumes: 1.3-1.5 cells per particle) the coarse levels cost about as much as the particles and
-    the step was 0.67-0.70x as fast as with Jacobi; at 634 particles (hydrostatic, d0 = 2.5 cm) the
+    Where the box is mostly air (the flumes: 1.3-1.7 level-1 cells per particle) the step was
+    0.67-0.70x as fast as with Jacobi over the whole grid, 0.76-0.79x with level 1 compacted to
+    its occupied cells: Jacobi needs only 42-53 iterations there; at 634 particles (hydrostatic, d0 = 2.5 cm) the
     fixed costs of the cycle outweigh the saved iterations; the tank at 3,000 and 11,000 particles
     (0.42 / 0.35 cells per particle) ran 1.36x / 2.4x faster (benchmarks/precond_cost.py)."""
     nx, nz = g.shapes[0]
@@ -109,12 +110,17 @@ def worthwhile(g: Grid, n: int) -> bool:
 
 
 class Hierarchy(NamedTuple):
-    """Per step: fine aggregate of each particle (N,) (sentinel for eliminated rows), the fine
-    Jacobi diagonal D (N,), the coarse stencils (cells, S) per level, the coarsest inverse."""
+    """Per step: the level-1 aggregate of each particle (N,) (sentinel M1 for eliminated rows and
+    overflowing cells), the unknown mask (N,), the fine Jacobi diagonal D (N,), the coarse stencils per level (level 1:
+    (M1, S) over its occupied cells, then (cells, S) on the full grids), the level-1 neighbor
+    table (M1, S) and parents (M1,) (sentinels past the ends), the coarsest inverse."""
 
     agg: jax.Array
+    unknown: jax.Array
     diag: jax.Array
     coef: tuple[jax.Array, ...]
+    nbr1: jax.Array
+    parent1: jax.Array
     inverse: jax.Array
 
 
@@ -122,44 +128,67 @@ def _center(r):
     return (2 * r + 1) ** 2 // 2
 
 
+def capacity(g: Grid, n: int) -> int:
+    """M1, the level-1 cells kept for n particles: the occupied ones, at most n / 2 (a cell holds
+    ~4 particles; cells past the capacity are left out of the coarse correction, which only
+    weakens the preconditioner). The whole grid when it is the coarsest level."""
+    n1 = g.shapes[0][0] * g.shapes[0][1]
+    return n1 if len(g.shapes) == 1 else int(min(n1, max(COARSEST, n // 2)))
+
+
 def setup(g: Grid, matrix, unknown, diag, xi, zeta) -> Hierarchy:
     """Builds the coarse operators for the PPE on ``unknown`` (N,) rows: off-diagonal entries from
     ``matrix`` (a Stencil, (N, K, 1)), the full diagonal ``diag`` (N,) (nonzero on unknowns), the
-    particles' computational positions xi, zeta (N,) [length]."""
+    particles' computational positions xi, zeta (N,) [length]. Level 1 keeps only the occupied
+    cells (the boxes of dam breaks are mostly air)."""
     nx, nz = g.shapes[0]
     r = g.radius[0]
     side = 2 * r + 1
     n1 = nx * nz
+    n = xi.shape[0]
+    m1 = capacity(g, n)
     cx = jnp.clip(jnp.floor((xi - g.lower[0]) / g.cell).astype(jnp.int32), 0, nx - 1)
     cz = jnp.clip(jnp.floor((zeta - g.lower[1]) / g.cell).astype(jnp.int32), 0, nz - 1)
-    agg = jnp.where(unknown, cx * nz + cz, n1)
+    cell = jnp.where(unknown, cx * nz + cz, n1)
+    if len(g.shapes) == 1:
+        agg, nbr1, parent1 = cell, jnp.asarray(g.nbr[0]), jnp.zeros(0, jnp.int32)
+    else:  # compact: the first m1 occupied cells, in cell order
+        occupied = jnp.zeros(n1 + 1, bool).at[cell].set(True)[:n1]
+        full_of = jnp.nonzero(occupied, size=m1, fill_value=n1)[0]
+        compact = jnp.full(n1 + 1, m1, jnp.int32).at[full_of].set(jnp.arange(m1, dtype=jnp.int32)).at[n1].set(m1)
+        agg = compact[cell]
+        nbr1 = compact[jnp.asarray(np.vstack([g.nbr[0], np.full((1, side**2), n1, np.int32)]))[full_of]]
+        n2 = g.shapes[1][0] * g.shapes[1][1]
+        parent1 = jnp.asarray(np.append(g.parent[0], n2).astype(np.int32))[full_of]
     idx, c = matrix.idx, matrix.coef[..., 0]
-    n = idx.shape[0]
     j = jnp.minimum(idx, n - 1)
     dx, dz = cx[j] - cx[:, None], cz[j] - cz[:, None]
-    ok = unknown[:, None] & unknown[j] & (idx < n) & (jnp.abs(dx) <= r) & (jnp.abs(dz) <= r) & (c != 0)
+    ok = (agg < m1)[:, None] & unknown[j] & (idx < n) & (jnp.abs(dx) <= r) & (jnp.abs(dz) <= r) & (c != 0)
     slot = (dx + r) * side + (dz + r)
     b = c / diag[:, None]  # the Jacobi-scaled off-diagonal entries of D^-1 A
-    dest = jnp.where(ok, agg[:, None] * side**2 + slot, n1 * side**2)
+    dest = jnp.where(ok, agg[:, None] * side**2 + slot, m1 * side**2)
     # the diagonal of D^-1 A is 1 on every unknown row
-    center = jnp.where(unknown, agg * side**2 + _center(r), n1 * side**2)
-    flat = jnp.zeros(n1 * side**2 + 1, diag.dtype).at[dest.reshape(-1)].add(jnp.where(ok, b, 0.0).reshape(-1))
-    flat = flat.at[center].add(jnp.where(unknown, 1.0, 0.0))
-    coefs = [flat[:-1].reshape(n1, side**2)]
+    center = jnp.where(agg < m1, agg * side**2 + _center(r), m1 * side**2)
+    flat = jnp.zeros(m1 * side**2 + 1, diag.dtype).at[dest.reshape(-1)].add(jnp.where(ok, b, 0.0).reshape(-1))
+    flat = flat.at[center].add(jnp.where(agg < m1, 1.0, 0.0))
+    coefs = [flat[:-1].reshape(m1, side**2)]
     for lev, dest_l in enumerate(g.dest):
         shape_next = g.shapes[lev + 1]
         s_next = (2 * g.radius[lev + 1] + 1) ** 2
         size = shape_next[0] * shape_next[1] * s_next
-        flat = jnp.zeros(size + 1, diag.dtype).at[dest_l].add(coefs[-1].reshape(-1))
+        if lev == 0:  # the compact rows' destinations (unused rows: the sentinel)
+            dest_l = jnp.asarray(np.vstack([dest_l.reshape(n1, -1), np.full((1, side**2), size, np.int32)]))[full_of]
+        flat = jnp.zeros(size + 1, diag.dtype).at[dest_l.reshape(-1)].add(coefs[-1].reshape(-1))
         coefs.append(flat[:-1].reshape(-1, s_next))
-    last, nbr = coefs[-1], g.nbr[-1]
+    last = coefs[-1]
+    nbr = nbr1 if len(coefs) == 1 else jnp.asarray(g.nbr[-1])
     m = last.shape[0]
     dense = jnp.zeros((m, m + 1), diag.dtype).at[np.arange(m)[:, None], nbr].add(last)[:, :m]
     empty = jnp.all(dense == 0, axis=1)
     dense = dense + jnp.diag(jnp.where(empty, 1.0, 0.0))
     inverse = jnp.linalg.inv(dense)
     inverse = jnp.where(jnp.all(jnp.isfinite(inverse)), inverse, 0.0)  # singular: no coarsest correction
-    h = Hierarchy(agg, diag, tuple(coefs), inverse)
+    h = Hierarchy(agg, unknown, diag, tuple(coefs), nbr1, parent1, inverse)
     return lax.stop_gradient(h)
 
 
@@ -176,26 +205,27 @@ def preconditioner(g: Grid, h: Hierarchy, matvec):
     """r -> M r, one V-cycle for A x = r (A applied by ``matvec``, zero on eliminated rows):
     a Jacobi sweep, the coarse correction (scaled by GAMMA) and, on coarse levels, a second
     sweep. Linear in r (``jax.linear_transpose`` gives the preconditioner of the transpose)."""
-    unknown = h.agg < g.nbr[0].shape[0]
-    d = h.diag
+    m1 = h.coef[0].shape[0]
+    unknown, d = h.unknown, h.diag
 
     def level(lev, f):
-        coef, nbr = h.coef[lev], g.nbr[lev]
         if lev == len(h.coef) - 1:
             return h.inverse @ f
+        coef = h.coef[lev]
+        nbr, parent = (h.nbr1, h.parent1) if lev == 0 else (g.nbr[lev], g.parent[lev])
         dl = coef[:, _center(g.radius[lev])]
         dl = jnp.where(dl > 0, dl, 1.0)
         x = OMEGA * f / dl
-        rc = jax.ops.segment_sum(f - _apply(coef, nbr, x), g.parent[lev], h.coef[lev + 1].shape[0])
-        x = x + level(lev + 1, rc)[g.parent[lev]]
+        n_next = h.coef[lev + 1].shape[0]
+        rc = jax.ops.segment_sum(f - _apply(coef, nbr, x), parent, n_next + 1)[:n_next]
+        x = x + _pad(level(lev + 1, rc))[parent]
         return x + OMEGA * (f - _apply(coef, nbr, x)) / dl
 
     def apply(r):
         f = jnp.where(unknown, r / d, 0.0)  # the Jacobi-scaled system D^-1 A x = D^-1 r
         x = OMEGA * f
         res = jnp.where(unknown, f - matvec(x) / d, 0.0)
-        n1 = h.coef[0].shape[0]
-        rc = jax.ops.segment_sum(res, h.agg, n1 + 1)[:n1]
+        rc = jax.ops.segment_sum(res, h.agg, m1 + 1)[:m1]
         x = x + GAMMA * _pad(level(0, rc))[h.agg]
         return jnp.where(unknown, x, 0.0)
 

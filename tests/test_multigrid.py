@@ -27,24 +27,27 @@ def system():
 
 
 def test_hierarchy_shapes_and_galerkin_coarse_operator(system):
-    """Levels halve the cells down to <= COARSEST; the level-1 operator is exactly P^T D^-1 A P
-    (P: piecewise constant on the 2 d0 cells), tested on a random coarse vector, and level 2
-    is the same product of level 1."""
+    """Levels halve the cells down to <= COARSEST; level 1 keeps the occupied cells only; its
+    operator is exactly P^T D^-1 A P (P: piecewise constant on the 2 d0 cells), tested on a
+    random coarse vector, and level 2 is the same product of level 1."""
     g, h, ppe, diag = system["grid"], system["hier"], system["ppe"], system["diag"]
     sizes = [nx * nz for nx, nz in g.shapes]
     assert len(sizes) == 3 and all(a > b for a, b in zip(sizes, sizes[1:])) and sizes[-1] <= mg.COARSEST
-    n1 = sizes[0]
+    m1 = h.coef[0].shape[0]
+    used = int(jnp.max(jnp.where(ppe.unknown, h.agg, -1))) + 1  # occupied cells, numbered first
+    assert m1 == mg.capacity(g, ppe.unknown.size) and 0 < used < m1 <= sizes[0]
+    assert bool(jnp.all(jnp.where(ppe.unknown, h.agg < m1, h.agg == m1)))  # no cell overflowed here
     a = pressure.matvec(ppe)
-    xc = jax.random.normal(jax.random.PRNGKey(0), (n1,))
+    xc = jax.random.normal(jax.random.PRNGKey(0), (m1,))
     fine = jnp.where(ppe.unknown, jnp.pad(xc, (0, 1))[h.agg], 0.0)
-    expected = jax.ops.segment_sum(jnp.where(ppe.unknown, a(fine) / diag, 0.0), h.agg, n1 + 1)[:n1]
-    np.testing.assert_allclose(np.asarray(mg._apply(h.coef[0], g.nbr[0], xc)), np.asarray(expected),
+    expected = jax.ops.segment_sum(jnp.where(ppe.unknown, a(fine) / diag, 0.0), h.agg, m1 + 1)[:m1]
+    np.testing.assert_allclose(np.asarray(mg._apply(h.coef[0], h.nbr1, xc)), np.asarray(expected),
                                rtol=1e-12, atol=1e-12 * float(jnp.max(jnp.abs(expected))))
     n2 = sizes[1]
     x2 = jax.random.normal(jax.random.PRNGKey(1), (n2,))
-    up = mg._apply(h.coef[0], g.nbr[0], x2[g.parent[0]])
+    up = mg._apply(h.coef[0], h.nbr1, jnp.pad(x2, (0, 1))[h.parent1])
     np.testing.assert_allclose(np.asarray(mg._apply(h.coef[1], g.nbr[1], x2)),
-                               np.asarray(jax.ops.segment_sum(up, g.parent[0], n2)), rtol=1e-11, atol=1e-11)
+                               np.asarray(jax.ops.segment_sum(up, h.parent1, n2 + 1)[:n2]), rtol=1e-11, atol=1e-11)
 
 
 def test_preconditioned_solve_agrees_with_jacobi_in_far_fewer_iterations(system):
