@@ -1,0 +1,170 @@
+"""jaxsph against PySPH 1.0b2 on PySPH's 2D dam break, in one go, on this machine.
+
+  python benchmarks/pysph_compare.py [--dx 0.01] [--t 0.05 0.1] [--schemes sisph iisph]
+
+PySPH lives in its own virtual environment (``--env``, default benchmarks/.pysph-env, created
+and built on first use: ``pip install numpy cython mako compyle cyarray pytools beaker`` then
+``pip install --no-build-isolation pysph==1.0b2``); it is not a dependency of jaxsph.
+
+The case is ``pysph.examples.dam_break_2d`` (a 1 m x 2 m column in a 4 m x 4 m tank, SI units)
+with ``--openmp``; its stock example keeps h and the particle mass of dx = 0.03 whatever --dx
+says, so a subclass sets h = 1.3 dx and m = rho0 dx^2 from --dx. Each PySPH scheme is run to two
+end times and timed from outside: the difference of the two wall times over the difference of
+the step counts (fixed dt = 0.125 h / sqrt(2 g H) for sisph; iisph's adaptive step is counted
+from its solver) cancels start-up; a first, shorter run generates and compiles PySPH's code.
+
+jaxsph runs the same geometry (`scene`: the column on the lattice, d0 = dx, three wall layers,
+flat bed so the transformation is compiled out), 2nd-1st, adaptive step with the PySPH sisph
+step as its upper bound, with each PPE preconditioner, for t / dt steps (it may reach a little
+less than t where the step shrinks); timed as one chunk after its compile.
+Reports us per particle-step and wall seconds per simulated second for each, and the ratios.
+Writes results/pysph_compare.json.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import RESULTS, write  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+G, RHO0, H_COLUMN, W_COLUMN, TANK = 9.81, 1000.0, 2.0, 1.0, 4.0
+
+DRIVER = textwrap.dedent('''
+    import sys
+    from pysph.examples.dam_break_2d import DamBreak2D
+
+    class Scaled(DamBreak2D):
+        """h and m from --dx (the stock example keeps those of dx = 0.03)."""
+        def create_particles(self):
+            particles = super().create_particles()
+            for pa in particles:
+                pa.h[:] = self.h
+                pa.m[:] = self.dx ** 2 * 1000.0
+            return particles
+
+    if __name__ == "__main__":
+        app = Scaled(fname="dam_break_2d")
+        app.run()
+        print("PARTICLES", sum(pa.get_number_of_particles() for pa in app.particles))
+        print("ITERATIONS", app.solver.count)
+''')
+
+
+def ensure_env(env: Path) -> Path:
+    """The PySPH environment's python, built on first use (a few minutes)."""
+    py = env / "bin" / "python"
+    if py.exists() and subprocess.run([str(py), "-c", "import pysph"], capture_output=True).returncode == 0:
+        return py
+    subprocess.run([sys.executable, "-m", "venv", str(env)], check=True)
+    pip = [str(py), "-m", "pip", "install", "--quiet"]
+    subprocess.run(pip + ["numpy", "cython", "mako", "compyle", "cyarray", "pytools", "beaker", "setuptools", "wheel"],
+                   check=True)
+    subprocess.run(pip + ["--no-build-isolation", "pysph==1.0b2"], check=True)
+    return py
+
+
+def run_pysph(py: Path, scheme: str, dx: float, tf: float, work: Path) -> dict:
+    work.mkdir(parents=True, exist_ok=True)
+    driver = work / "driver.py"
+    driver.write_text(DRIVER)
+    cmd = [str(py), str(driver), "--scheme", scheme, "--openmp", "--dx", str(dx), "--tf", str(tf),
+           "-d", str(work / f"{scheme}_tf{tf:g}"), "--disable-output", "-q"]
+    t0 = time.perf_counter()
+    r = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS=str(os.cpu_count())))
+    wall = time.perf_counter() - t0
+    if r.returncode != 0:
+        raise RuntimeError(f"PySPH {scheme} failed: {r.stderr[-2000:]}")
+    grab = lambda key: int(re.search(rf"^{key} (\d+)", r.stdout, re.M).group(1))
+    return dict(wall_s=wall, particles=grab("PARTICLES"), steps=grab("ITERATIONS"), tf=tf)
+
+
+def scene(dx: float, dt: float, ppe_precond: str):
+    """PySPH's dam break as a jaxsph scene: column 1 x 2 m at the left wall of a 4 x 4 m tank."""
+    import numpy as np
+
+    from jaxsph import bathymetry as bm
+    from jaxsph.config import Params
+    from jaxsph.scenes import Scene
+    from jaxsph.scenes.tank import column_particles, initial_state, tank_config
+
+    layers = 3
+    flat = bm.Flat(0.0)
+    xi, zeta, kind = column_particles(TANK, TANK, dx, layers, lambda x: np.where(x < W_COLUMN, H_COLUMN, -np.inf),
+                                      flat, stretch=False)
+    config = tank_config(TANK, TANK, dx, layers, transform=False, adaptive_dt=True, ppe_precond=ppe_precond)
+    params = Params(bathymetry=flat, nu=1e-6, alpha=50.0 * dt, gravity=G, rho0=RHO0, dt=dt)
+    return Scene("pysph_dam_break", config, params, initial_state(xi, zeta, kind, "float64"), {"dx": dx}, "SI", 1.0, 0.1)
+
+
+def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str) -> dict:
+    import jax
+    import numpy as np
+
+    from jaxsph import solver
+    from jaxsph.driver import _allocate
+
+    sc = scene(dx, dt, ppe_precond)
+    steps = int(math.ceil(t_end / dt))  # every step is computed (a scan has a fixed length)
+    nb = _allocate(solver.search_for(sc.config), sc.state)
+    run = jax.jit(lambda s, n: solver.simulate(sc.config, sc.params, s, n, steps))
+    t0 = time.perf_counter()
+    jax.block_until_ready(run(sc.state, nb))
+    first = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    (s, nb2), info = jax.block_until_ready(run(sc.state, nb))
+    wall = time.perf_counter() - t0
+    active = np.asarray(info["active"])
+    done = int(active.sum())
+    status = int(s.status)
+    n = int(sc.state.xi.size)
+    return dict(particles=n, steps=done, t_reached=float(s.t), wall_s=wall, compile_s=first - wall, status=status,
+                us_per_particle_step=1e6 * wall / (done * n), wall_s_per_simulated_s=wall / float(s.t),
+                ppe_iterations_mean=float(np.asarray(info["ppe_iterations"])[active].mean()))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--dx", type=float, default=0.01)
+    ap.add_argument("--t", type=float, nargs=2, default=[0.05, 0.1], help="the two PySPH end times [s]")
+    ap.add_argument("--schemes", nargs="+", default=["sisph", "iisph"])
+    ap.add_argument("--preconds", nargs="+", default=["jacobi", "multigrid"])
+    ap.add_argument("--env", type=Path, default=HERE / ".pysph-env")
+    ap.add_argument("--work", type=Path, default=Path("/tmp/jaxsph_pysph_compare"))
+    ap.add_argument("--results", type=Path, default=RESULTS)
+    args = ap.parse_args()
+    py = ensure_env(args.env)
+    h = 1.3 * args.dx
+    dt = 0.125 * h / math.sqrt(2 * G * H_COLUMN)  # PySPH's sisph step
+    out = dict(dx=args.dx, dt_sisph=dt, pysph={}, jaxsph={})
+    for scheme in args.schemes:
+        run_pysph(py, scheme, args.dx, args.t[0] / 2, args.work)  # generates and compiles its code
+        a, b = (run_pysph(py, scheme, args.dx, tf, args.work) for tf in args.t)
+        steps = b["steps"] - a["steps"]
+        per = (b["wall_s"] - a["wall_s"]) / max(steps, 1)
+        out["pysph"][scheme] = dict(runs=[a, b], particles=b["particles"],
+                                    us_per_particle_step=1e6 * per / b["particles"],
+                                    wall_s_per_simulated_s=(b["wall_s"] - a["wall_s"]) / (args.t[1] - args.t[0]))
+        print("pysph", scheme, out["pysph"][scheme], flush=True)
+    for p in args.preconds:
+        out["jaxsph"][p] = run_jaxsph(args.dx, dt, args.t[1], p)
+        print("jaxsph 2nd-1st", p, out["jaxsph"][p], flush=True)
+    out["ratios"] = {f"jaxsph_{p}_over_pysph_{s}": dict(
+        per_particle_step=out["jaxsph"][p]["us_per_particle_step"] / out["pysph"][s]["us_per_particle_step"],
+        per_simulated_s=out["jaxsph"][p]["wall_s_per_simulated_s"] / out["pysph"][s]["wall_s_per_simulated_s"])
+        for p in args.preconds for s in args.schemes}
+    print(json.dumps(out["ratios"], indent=1))
+    print(write("pysph_compare", out, args.results))
+
+
+if __name__ == "__main__":
+    main()
