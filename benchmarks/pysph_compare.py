@@ -138,15 +138,16 @@ def main():
     ap.add_argument("--t", type=float, nargs=2, default=[0.05, 0.1], help="the two PySPH end times [s]")
     ap.add_argument("--schemes", nargs="+", default=["sisph", "iisph"])
     ap.add_argument("--preconds", nargs="+", default=["jacobi", "multigrid"])
+    ap.add_argument("--skip-pysph", action="store_true", help="jaxsph only (the suite's smoke run)")
     ap.add_argument("--env", type=Path, default=HERE / ".pysph-env")
     ap.add_argument("--work", type=Path, default=Path("/tmp/jaxsph_pysph_compare"))
     ap.add_argument("--results", type=Path, default=RESULTS)
     args = ap.parse_args()
-    py = ensure_env(args.env)
     h = 1.3 * args.dx
     dt = 0.125 * h / math.sqrt(2 * G * H_COLUMN)  # PySPH's sisph step
     out = dict(dx=args.dx, dt_sisph=dt, pysph={}, jaxsph={})
-    for scheme in args.schemes:
+    for scheme in [] if args.skip_pysph else args.schemes:
+        py = ensure_env(args.env)
         run_pysph(py, scheme, args.dx, args.t[0] / 2, args.work)  # generates and compiles its code
         a, b = (run_pysph(py, scheme, args.dx, tf, args.work) for tf in args.t)
         steps = b["steps"] - a["steps"]
@@ -161,9 +162,9 @@ def main():
     out["ratios"] = {f"jaxsph_{p}_over_pysph_{s}": dict(
         per_particle_step=out["jaxsph"][p]["us_per_particle_step"] / out["pysph"][s]["us_per_particle_step"],
         per_simulated_s=out["jaxsph"][p]["wall_s_per_simulated_s"] / out["pysph"][s]["wall_s_per_simulated_s"])
-        for p in args.preconds for s in args.schemes}
+        for p in args.preconds for s in out["pysph"]}
     print(json.dumps(out["ratios"], indent=1))
-    print(write("pysph_compare", out, args.results))
+    print(write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else ""), out, args.results))
 
 
 if __name__ == "__main__":
