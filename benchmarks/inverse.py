@@ -210,11 +210,15 @@ def spline_case(args):
             res = inverse.fit(loss, jnp.zeros(7), optimizer="adam", learning_rate=args.lr or 0.1,
                               iterations=args.iterations, bounds=(-4.0, 4.0), progress=True)
         except inverse.FitError as e:
-            rows.append(dict(gauges=m, gauge_x=xs.tolist(), error=str(e), wall_s=time.perf_counter() - t0))
-            continue
+            if e.partial is None:
+                rows.append(dict(gauges=m, gauge_x=xs.tolist(), error=str(e), wall_s=time.perf_counter() - t0))
+                continue
+            res, stopped = e.partial, str(e)  # report the last good iterate
+        else:
+            stopped = None
         wall = time.perf_counter() - t0
         fitted = np.asarray(res.theta)
-        rows.append(dict(gauges=m, gauge_x=xs.tolist(), fitted=fitted.tolist(),
+        rows.append(dict(gauges=m, gauge_x=xs.tolist(), fitted=fitted.tolist(), stopped=stopped,
                          error_per_knot=(fitted - np.asarray(truth)).tolist(),
                          rms_error=float(np.sqrt(np.mean((fitted - np.asarray(truth)) ** 2))),
                          loss=res.loss.tolist(), wall_s=wall, iterations=res.iterations))

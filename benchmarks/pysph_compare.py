@@ -14,8 +14,9 @@ the step counts (fixed dt = 0.125 h / sqrt(2 g H) for sisph; iisph's adaptive st
 from its solver) cancels start-up; a first, shorter run generates and compiles PySPH's code.
 
 jaxsph runs the same geometry (`scene`: the column on the lattice, d0 = dx, three wall layers,
-flat bed so the transformation is compiled out), 2nd-1st, adaptive step with the PySPH sisph
-step as its upper bound, with each PPE preconditioner, for t / dt steps (it may reach a little
+flat bed so the transformation is compiled out), 2nd-1st, adaptive step (Courant 0.2) with the
+step PySPH's sisph took as its upper bound (1e-3 s: the stock example prints 0.125 h / sqrt(2 g H)
+but its second solver configuration leaves PySPH's default in place), with each PPE preconditioner, for t / dt steps (it may reach a little
 less than t where the step shrinks); timed as one chunk after its compile.
 Reports us per particle-step and wall seconds per simulated second for each, and the ratios.
 Writes results/pysph_compare.json.
@@ -156,6 +157,11 @@ def main():
                                     us_per_particle_step=1e6 * per / b["particles"],
                                     wall_s_per_simulated_s=(b["wall_s"] - a["wall_s"]) / (args.t[1] - args.t[0]))
         print("pysph", scheme, out["pysph"][scheme], flush=True)
+    if "sisph" in out["pysph"]:  # the step sisph took (the stock example's solver set-up leaves
+        # PySPH's default dt in place of the 0.125 h / sqrt(2 g H) it prints): jaxsph may use it too
+        runs = out["pysph"]["sisph"]["runs"]
+        dt = out["dt_sisph_taken"] = (runs[1]["tf"] - runs[0]["tf"]) / (runs[1]["steps"] - runs[0]["steps"])
+    out["dt_jaxsph_max"] = dt
     for p in args.preconds:
         out["jaxsph"][p] = run_jaxsph(args.dx, dt, args.t[1], p)
         print("jaxsph 2nd-1st", p, out["jaxsph"][p], flush=True)

@@ -38,11 +38,13 @@ from . import state as st
 
 
 class FitError(RuntimeError):
-    """A fit stopped: ``iteration`` and ``theta`` (the parameters it failed at) say where."""
+    """A fit stopped: ``iteration`` and ``theta`` (the parameters it failed at) say where;
+    ``partial`` (set by ``fit``) is the FitResult of the iterations evaluated before it (None if
+    the first one failed), so the history and the last good parameters are not lost."""
 
     def __init__(self, message, iteration, theta):
         super().__init__(message)
-        self.iteration, self.theta = iteration, theta
+        self.iteration, self.theta, self.partial = iteration, theta, None
 
 
 class FitResult(NamedTuple):
@@ -133,7 +135,8 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
     bounds: a pytree like theta0 of None or (lo, hi) per leaf; theta0 must lie strictly inside.
     tol: stop when the loss falls below it. check(theta): raises ValueError for a parameter set
     that is not physical (e.g. a bed crossing the free surface); it is called before each
-    evaluation. Raises FitError (see the module docstring).
+    evaluation. Raises FitError (see the module docstring), carrying the iterations done so far
+    in ``FitError.partial``.
     """
     if optimizer not in ("adam", "lbfgs"):
         raise ValueError(f"optimizer must be 'adam' or 'lbfgs', got {optimizer!r}")
@@ -171,7 +174,13 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
 
     k = 0
     for k in range(iterations + 1):
-        theta, value, g = evaluate(z, k)
+        try:
+            theta, value, g = evaluate(z, k)
+        except FitError as e:
+            if thetas:
+                e.partial = FitResult(thetas[-1], np.asarray(history), thetas, np.asarray(gnorms),
+                                      time.perf_counter() - t0, k - 1)
+            raise
         history.append(value)
         thetas.append(jax.tree.map(np.asarray, theta))
         gnorms.append(float(optax.tree.norm(g)))

@@ -44,6 +44,9 @@ def test_every_failure_stops_with_a_named_cause():
     with pytest.raises(inverse.FitError, match="iteration [1-9].*rejected: b = height") as e:
         inverse.fit(quadratic(jnp.zeros(2)), theta0, iterations=100, learning_rate=0.2, check=check)
     assert float(e.value.theta["b"]) > 0.5
+    part = e.value.partial  # what was done before the failure is kept
+    assert part is not None and part.iterations == e.value.iteration - 1 and len(part.loss) == e.value.iteration
+    assert float(part.theta["b"]) <= 0.5
     with pytest.raises(ValueError, match="outside its bounds"):
         inverse.fit(quadratic(jnp.zeros(2)), theta0, bounds={"a": (0.5, 1.0), "b": None})
     with pytest.raises(ValueError, match="optimizer"):
