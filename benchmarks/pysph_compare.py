@@ -17,7 +17,10 @@ jaxsph runs the same geometry (`scene`: the column on the lattice, d0 = dx, thre
 flat bed so the transformation is compiled out), 2nd-1st, adaptive step (Courant 0.2) with the
 step PySPH's sisph took as its upper bound (1e-3 s: the stock example prints 0.125 h / sqrt(2 g H)
 but its second solver configuration leaves PySPH's default in place), with each PPE preconditioner, for t / dt steps (it may reach a little
-less than t where the step shrinks); timed as one chunk after its compile.
+less than t where the step shrinks), through the driver (which reallocates the neighbor list on
+overflow) in chunks of 25 steps, the first (compile) left out; the time per simulated second
+assumes every step took the upper bound (a lower bound on jaxsph's cost, the adaptive step may
+shrink).
 Reports us per particle-step and wall seconds per simulated second for each, and the ratios.
 Writes results/pysph_compare.json.
 """
@@ -35,7 +38,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import RESULTS, write  # noqa: E402
+from common import RESULTS, compile_estimate, write  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 G, RHO0, H_COLUMN, W_COLUMN, TANK = 9.81, 1000.0, 2.0, 1.0, 4.0
@@ -108,29 +111,26 @@ def scene(dx: float, dt: float, ppe_precond: str):
 
 
 def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str) -> dict:
-    import jax
-    import numpy as np
-
-    from jaxsph import solver
-    from jaxsph.driver import _allocate
+    """jaxsph.run (the driver: neighbor reallocation, error diagnosis) in chunks of 25 steps; the
+    first chunk (compile) is left out of the timing."""
+    import jaxsph
+    from jaxsph import io
 
     sc = scene(dx, dt, ppe_precond)
-    steps = int(math.ceil(t_end / dt))  # every step is computed (a scan has a fixed length)
-    nb = _allocate(solver.search_for(sc.config), sc.state)
-    run = jax.jit(lambda s, n: solver.simulate(sc.config, sc.params, s, n, steps))
-    t0 = time.perf_counter()
-    jax.block_until_ready(run(sc.state, nb))
-    first = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    (s, nb2), info = jax.block_until_ready(run(sc.state, nb))
-    wall = time.perf_counter() - t0
-    active = np.asarray(info["active"])
-    done = int(active.sum())
-    status = int(s.status)
     n = int(sc.state.xi.size)
-    return dict(particles=n, steps=done, t_reached=float(s.t), wall_s=wall, compile_s=first - wall, status=status,
-                us_per_particle_step=1e6 * wall / (done * n), wall_s_per_simulated_s=wall / float(s.t),
-                ppe_iterations_mean=float(np.asarray(info["ppe_iterations"])[active].mean()))
+    timings, res = [], dict(particles=n)
+    try:
+        jaxsph.run(sc, t_end, None, chunk=25, output_interval=t_end, progress=False, timings=timings)
+        res["diagnosis"] = "ok"
+    except jaxsph.SimulationError as e:
+        res["diagnosis"] = str(e)
+    res.update(chunks=len(timings), compile_s=compile_estimate(timings), chunk_wall_s=timings)
+    if len(timings) > 1:  # full chunks after the first: 25 steps each, at most dt each
+        wall = sum(timings[1:])
+        steps = 25 * (len(timings) - 1)
+        res.update(us_per_particle_step=1e6 * wall / (steps * n),
+                   wall_s_per_simulated_s_at_most_dt=wall / (steps * dt))
+    return res
 
 
 def main():
@@ -140,6 +140,7 @@ def main():
     ap.add_argument("--schemes", nargs="+", default=["sisph", "iisph"])
     ap.add_argument("--preconds", nargs="+", default=["jacobi", "multigrid"])
     ap.add_argument("--skip-pysph", action="store_true", help="jaxsph only (the suite's smoke run)")
+    ap.add_argument("--reuse-pysph", action="store_true", help="take the PySPH figures from the last results JSON")
     ap.add_argument("--env", type=Path, default=HERE / ".pysph-env")
     ap.add_argument("--work", type=Path, default=Path("/tmp/jaxsph_pysph_compare"))
     ap.add_argument("--results", type=Path, default=RESULTS)
@@ -147,7 +148,9 @@ def main():
     h = 1.3 * args.dx
     dt = 0.125 * h / math.sqrt(2 * G * H_COLUMN)  # PySPH's sisph step
     out = dict(dx=args.dx, dt_sisph=dt, pysph={}, jaxsph={})
-    for scheme in [] if args.skip_pysph else args.schemes:
+    if args.reuse_pysph:
+        out["pysph"] = json.loads((args.results / "pysph_compare.json").read_text())["pysph"]
+    for scheme in [] if args.skip_pysph or args.reuse_pysph else args.schemes:
         py = ensure_env(args.env)
         run_pysph(py, scheme, args.dx, args.t[0] / 2, args.work)  # generates and compiles its code
         a, b = (run_pysph(py, scheme, args.dx, tf, args.work) for tf in args.t)
@@ -167,8 +170,8 @@ def main():
         print("jaxsph 2nd-1st", p, out["jaxsph"][p], flush=True)
     out["ratios"] = {f"jaxsph_{p}_over_pysph_{s}": dict(
         per_particle_step=out["jaxsph"][p]["us_per_particle_step"] / out["pysph"][s]["us_per_particle_step"],
-        per_simulated_s=out["jaxsph"][p]["wall_s_per_simulated_s"] / out["pysph"][s]["wall_s_per_simulated_s"])
-        for p in args.preconds for s in out["pysph"]}
+        per_simulated_s=out["jaxsph"][p]["wall_s_per_simulated_s_at_most_dt"] / out["pysph"][s]["wall_s_per_simulated_s"])
+        for p in args.preconds for s in out["pysph"] if "us_per_particle_step" in out["jaxsph"][p]}
     print(json.dumps(out["ratios"], indent=1))
     print(write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else ""), out, args.results))
 

@@ -32,7 +32,8 @@ from jax import lax
 
 COARSEST = 128  # cells at most on the level solved by a dense inverse
 AUTO_MIN_PARTICLES = 2000  # "auto": multigrid from this many particles ...
-AUTO_MAX_CELLS_PER_PARTICLE = 0.5  # ... if the level-1 cells are at most this many per particle
+AUTO_MAX_CELLS_PER_PARTICLE = 0.5  # ... if the level-1 cells are at most this many per particle,
+AUTO_ALWAYS_PARTICLES = 10000  # and from this many particles whatever the box
 OMEGA = 0.7  # Jacobi weight of the smoother
 GAMMA = 1.5  # weight of the fine level's coarse correction (piecewise-constant P undershoots)
 
@@ -104,9 +105,13 @@ def worthwhile(g: Grid, n: int) -> bool:
     0.67-0.70x as fast as with Jacobi over the whole grid, 0.76-0.79x with level 1 compacted to
     its occupied cells: Jacobi needs only 42-53 iterations there; at 634 particles (hydrostatic, d0 = 2.5 cm) the
     fixed costs of the cycle outweigh the saved iterations; the tank at 3,000 and 11,000 particles
-    (0.42 / 0.35 cells per particle) ran 1.36x / 2.4x faster (benchmarks/precond_cost.py)."""
+    (0.42 / 0.35 cells per particle) ran 1.36x / 2.4x faster (benchmarks/precond_cost.py). Jacobi's
+    iterations grow with the water depth in particles: on PySPH's dam break at 23,600 particles
+    (1.85 cells per particle) its first solve did not converge in 2,000 iterations, and from
+    AUTO_ALWAYS_PARTICLES the multigrid is taken whatever the box (a threshold between the
+    measured 4,600 and 23,600, not tuned further; benchmarks/pysph_compare.py)."""
     nx, nz = g.shapes[0]
-    return n >= AUTO_MIN_PARTICLES and nx * nz <= AUTO_MAX_CELLS_PER_PARTICLE * n
+    return n >= AUTO_ALWAYS_PARTICLES or (n >= AUTO_MIN_PARTICLES and nx * nz <= AUTO_MAX_CELLS_PER_PARTICLE * n)
 
 
 class Hierarchy(NamedTuple):

@@ -55,11 +55,11 @@ def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     row = json.loads((tmp_path / "precond_cost_small.json").read_text())["rows"][0]
     assert row["multigrid"]["ppe_iterations_mean"] < row["jacobi"]["ppe_iterations_mean"] and row["speedup"] > 0
-    r = run(ROOT / "benchmarks" / "pysph_compare.py", "--skip-pysph", "--dx", "0.1", "--t", "0.01", "0.02",
+    r = run(ROOT / "benchmarks" / "pysph_compare.py", "--skip-pysph", "--dx", "0.1", "--t", "0.025", "0.05",
             "--preconds", "jacobi", "--results", tmp_path)  # the jaxsph half (PySPH takes minutes to build)
     assert r.returncode == 0, r.stderr[-2000:]
     j = json.loads((tmp_path / "pysph_compare_jaxsph_only.json").read_text())["jaxsph"]["jacobi"]
-    assert j["status"] == 0 and j["steps"] > 0 and j["t_reached"] > 0
+    assert j["diagnosis"] == "ok" and j["chunks"] >= 1
 
 
 def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path):
