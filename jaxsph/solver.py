@@ -48,10 +48,10 @@ def reference_density(config: Config, rho0=1.0) -> float:
         return float(rho0 * np.sum(np.asarray(kernels.w(jnp.asarray(r), config.h))) * config.d0**2)
 
 
-def multigrid_cells(config: Config, factor=2.0) -> mg.Grid:
+def multigrid_cells(config: Config) -> mg.Grid:
     """The multigrid cell hierarchy of a configuration (box, d0, the neighbor list's reach)."""
     reach = kernels.SUPPORT * config.h + config.skin * config.d0
-    return mg.grid(config.box_lower, config.box_upper, config.d0, reach, factor)
+    return mg.grid(config.box_lower, config.box_upper, config.d0, reach)
 
 
 def ppe_solver(config: Config):
