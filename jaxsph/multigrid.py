@@ -101,11 +101,11 @@ def grid(box_lower, box_upper, d0, reach, factor=2.0) -> Grid:
 def worthwhile(g: Grid, n: int) -> bool:
     """Whether the V-cycle is likely to pay for n particles (Config.ppe_precond = "auto").
 
-    Where the box is mostly air (the flumes: 1.3-1.7 level-1 cells per particle) the step was
-    0.67-0.70x as fast as with Jacobi over the whole grid, 0.76-0.79x with level 1 compacted to
-    its occupied cells: Jacobi needs only 42-53 iterations there; at 634 particles (hydrostatic, d0 = 2.5 cm) the
+    On the small flumes (2.6-4.6k particles, 1.3-1.7 level-1 cells per particle in the box) the
+    step was 0.83-0.94x as fast as with Jacobi (level 1 compacted to its occupied cells; 0.67-0.70x
+    over the whole grid): Jacobi needs only 42-53 iterations there; at 634 particles (hydrostatic, d0 = 2.5 cm) the
     fixed costs of the cycle outweigh the saved iterations; the tank at 3,000 and 11,000 particles
-    (0.42 / 0.35 cells per particle) ran 1.36x / 2.4x faster (benchmarks/precond_cost.py). Jacobi's
+    (0.42 / 0.35 cells per particle) ran 1.9x / 2.3x faster (benchmarks/precond_cost.py). Jacobi's
     iterations grow with the water depth in particles: on PySPH's dam break at 23,600 particles
     (1.85 cells per particle) its first solve did not converge in 2,000 iterations, and from
     AUTO_ALWAYS_PARTICLES the multigrid is taken whatever the box (a threshold between the
