@@ -74,7 +74,7 @@ class Config:
     true residual exceeds ppe_accept, from where it stopped; None: no second try); ppe_precond:
     "multigrid" (one aggregation V-cycle, ``jaxsph.multigrid``: ~10x fewer iterations, each
     ~3.5x dearer), "jacobi", or "auto" (default: multigrid where ``multigrid.worthwhile``, i.e.
-    for enough particles in a box that is not mostly air).
+    from 2,000 particles in a box that is not mostly air, and from 10,000 whatever the box).
     Stabilizers (METHOD.md §6), each switchable: xsph / xsph_eps (free-surface particles only);
     dynamic_stabilizer / ds_distance (x d0) / ds_kappa / ds_mode: "velocity" keeps the DS
     correction in the particle velocity (Tsuruta et al.; the default); "contact" only moves the
