@@ -18,9 +18,10 @@ flat bed so the transformation is compiled out), 2nd-1st, adaptive step (Courant
 step PySPH's sisph took as its upper bound (1e-3 s: the stock example prints 0.125 h / sqrt(2 g H)
 but its second solver configuration leaves PySPH's default in place), with each PPE preconditioner, for t / dt steps (it may reach a little
 less than t where the step shrinks), through the driver (which reallocates the neighbor list on
-overflow) in chunks of 25 steps, the first (compile) left out; the time per simulated second
-assumes every step took the upper bound (a lower bound on jaxsph's cost, the adaptive step may
-shrink).
+overflow) in chunks of 25 steps: the cost per step is the median compiled chunk (the first call, the calls
+that overflowed and the recompiling calls after a reallocation left out); the overall cost counts
+every call after the first. The time per simulated second assumes every step took the upper bound
+(a lower bound on jaxsph's cost, the adaptive step may shrink).
 Reports us per particle-step and wall seconds per simulated second for each, and the ratios.
 Writes results/pysph_compare.json.
 """
@@ -111,25 +112,36 @@ def scene(dx: float, dt: float, ppe_precond: str):
 
 
 def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str) -> dict:
-    """jaxsph.run (the driver: neighbor reallocation, error diagnosis) in chunks of 25 steps; the
-    first chunk (compile) is left out of the timing."""
+    """jaxsph.run (the driver: neighbor reallocation, error diagnosis) in chunks of 25 steps.
+
+    us_per_particle_step: the median chunk that advanced, compiled (neither the first call nor a
+    call that overflowed or followed a reallocation); overall_us_per_particle_step: every call
+    after the first over the steps they advanced (reallocations and their recompiles included)."""
+    import numpy as np
+
     import jaxsph
-    from jaxsph import io
 
     sc = scene(dx, dt, ppe_precond)
     n = int(sc.state.xi.size)
-    timings, res = [], dict(particles=n)
+    timings, events, res = [], [], dict(particles=n)
+    steps = 0
     try:
-        jaxsph.run(sc, t_end, None, chunk=25, output_interval=t_end, progress=False, timings=timings)
+        steps = int(jaxsph.run(sc, t_end, None, chunk=25, output_interval=t_end, progress=False,
+                               timings=timings, events=events).step)
         res["diagnosis"] = "ok"
     except jaxsph.SimulationError as e:
         res["diagnosis"] = str(e)
-    res.update(chunks=len(timings), compile_s=compile_estimate(timings), chunk_wall_s=timings)
-    if len(timings) > 1:  # full chunks after the first: 25 steps each, at most dt each
-        wall = sum(timings[1:])
-        steps = 25 * (len(timings) - 1)
-        res.update(us_per_particle_step=1e6 * wall / (steps * n),
-                   wall_s_per_simulated_s_at_most_dt=wall / (steps * dt))
+        steps = int(e.state.step)
+    bad = {0} | {e["call"] for e in events} | {e["call"] + 1 for e in events}
+    steady = [t for i, t in enumerate(timings) if i not in bad]
+    res.update(chunks=len(timings), steps=steps, reallocations=events, compile_s=compile_estimate(timings),
+               chunk_wall_s=timings)
+    if steady:
+        res.update(us_per_particle_step=1e6 * float(np.median(steady)) / (25 * n),
+                   wall_s_per_simulated_s_at_most_dt=float(np.median(steady)) / (25 * dt))
+    first_steps = min(steps, 25) if 0 not in {e["call"] for e in events} else 0
+    if steps > first_steps:
+        res["overall_us_per_particle_step"] = 1e6 * sum(timings[1:]) / ((steps - first_steps) * n)
     return res
 
 

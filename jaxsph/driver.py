@@ -17,6 +17,7 @@ from pathlib import Path
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax_md.partition import PartitionErrorCode as PEC
 
 from . import io
 from . import state as st
@@ -41,16 +42,28 @@ def _candidate_width(nbrs, default):
     return default if nbrs.cell_list_capacity is None else nbrs.cell_list_capacity * CELLS
 
 
-def _allocate(search, s, capacity=None):
-    """A new list for state s with ``capacity`` slots per particle (default: jax-md's estimate,
-    which has its capacity_multiplier of spare room); the cell list grows with it where needed, so
-    repeated overflows (particles clumping in a cell) are cured by the driver's 1.5x growth."""
+def _allocate(search, s, capacity=None, cells=None):
+    """A new list for state s with ``capacity`` slots per particle and cells holding at least
+    ``cells`` particles (defaults: jax-md's estimates, which have its capacity_multiplier of spare
+    room); the cells also grow where the slots need more candidates than they supply."""
     nbrs = search.allocate(s.xi, s.zeta)
-    if capacity is not None and capacity > _candidate_width(nbrs, capacity):
-        # more slots than the cells can supply: grow the cells
-        nbrs = search.allocate(s.xi, s.zeta, extra_capacity=-(-capacity // CELLS) - nbrs.cell_list_capacity)
+    need = max(cells or 0, 0 if capacity is None else -(-capacity // CELLS))
+    if nbrs.cell_list_capacity is not None and need > nbrs.cell_list_capacity:
+        nbrs = search.allocate(s.xi, s.zeta, extra_capacity=need - nbrs.cell_list_capacity)
     k = nbrs.max_occupancy if capacity is None else capacity
     return with_capacity(search, s, nbrs, k) if k != nbrs.max_occupancy else nbrs
+
+
+def _grown(search, s, nbrs, code: int):
+    """The list re-allocated at s after an overflow: 1.5x the slots per particle where the list
+    overflowed, 1.5x the cell capacity where the cell list did (a crowded cell; the slots are kept,
+    since every slot costs in every step), never smaller than before."""
+    k, cells = nbrs.max_occupancy, nbrs.cell_list_capacity
+    if code & PEC.NEIGHBOR_LIST_OVERFLOW or cells is None:
+        k = int(math.ceil(1.5 * k))
+    if cells is not None and code & PEC.CELL_LIST_OVERFLOW:
+        cells = int(math.ceil(1.5 * cells))
+    return _allocate(search, s, capacity=k, cells=cells)
 
 
 def with_capacity(search, s, nbrs, k: int):
@@ -84,7 +97,7 @@ def _state_from_snapshot(snap, like: st.State) -> st.State:
 
 
 def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=False, progress=True,
-        max_reallocations=4, timings=None):
+        max_reallocations=4, timings=None, events=None):
     """Runs a scene to ``t_end`` [s], writing HDF5 snapshots to ``out``; returns the final State.
 
     Args:
@@ -97,6 +110,10 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
       progress: print one line per snapshot to stderr.
       timings: a list to which the wall time [s] of every chunk call is appended (the first
         includes compilation: first - median of the rest estimates the compile time).
+      events: a list to which every neighbor-list reallocation is appended as a dict (``step``,
+        ``call``: the index of the chunk call that overflowed, ``overflow``: "neighbors" and/or
+        "cells", the new ``capacity`` and ``cells``); the redone chunk call that follows compiles
+        again (the list's shape changed).
     Raises:
       SimulationError on NaN, PPE non-convergence, wall penetration, a particle leaving the box or
       an overflow that re-allocation cannot fix; the last good state is then the file's last
@@ -113,36 +130,47 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
         raise ValueError(f"chunk must be >= 1, got {chunk!r}")
     search = search_for(config)
     path = Path(out) if out is not None else None
-    capacity = None
+    capacity = cells = None
     if resume:
         if path is None or not path.exists():
             raise ValueError(f"resume needs an existing output file, got {out!r}")
         snap = io.read_snapshot(path)
         s = _state_from_snapshot(snap, s)
         capacity = int(snap.get("neighbor_capacity", 0)) or None
+        cells = int(snap.get("cell_capacity", 0)) or None
         io.truncate_diagnostics(path, int(snap["step"]))
-    nbrs = _allocate(search, s, capacity)
+    nbrs = _allocate(search, s, capacity, cells)
     if path is not None and not resume:
         io.create(path, scene.name, {"parameters": scene.parameters, "config": dataclasses.asdict(config)},
                   scene.units, __version__, gauges=config.gauges)
-        io.append(path, s, params.bathymetry, {}, nbrs.max_occupancy)
+        io.append(path, s, params.bathymetry, {}, nbrs.max_occupancy, nbrs.cell_list_capacity)
     next_out = (math.floor(float(s.t) / every + 1e-9) + 1) * every
     fields = io.DIAGNOSTICS + (("gauges",) if config.gauges else ())
     pending = {k: [] for k in fields}
     wall0 = time.perf_counter()
-    reallocations = 0
+    reallocations = calls = 0
     while float(s.t) < t_end - 1e-12:
         t_chunk = time.perf_counter()
         nbrs = _rebuild_jit(search, s, nbrs)
         (s1, nb1), info = simulate_jit(config, params, s, nbrs, chunk, jnp.asarray(t_end, s.t.dtype))
         status = int(s1.status)
+        calls += 1
         if timings is not None:
             timings.append(time.perf_counter() - t_chunk)
         if status & st.NEIGHBOR_OVERFLOW:  # dropped pairs may have caused the other bits too
             reallocations += 1
             if reallocations > max_reallocations:
                 _fail(path, s, params, pending, nbrs, status)
-            nbrs = _allocate(search, s, capacity=int(math.ceil(1.5 * nbrs.max_occupancy)))
+            code = int(nb1.error.code)
+            nbrs = _grown(search, s, nbrs, code)
+            what = [w for w, bit in (("neighbors", PEC.NEIGHBOR_LIST_OVERFLOW), ("cells", PEC.CELL_LIST_OVERFLOW))
+                    if code & bit]
+            if events is not None:
+                events.append(dict(step=int(s.step), call=calls - 1, overflow=what,
+                                   capacity=int(nbrs.max_occupancy), cells=nbrs.cell_list_capacity))
+            if progress:
+                print(f"step {int(s.step)}: {' and '.join(what) or 'list'} overflowed; re-allocated with "
+                      f"{nbrs.max_occupancy} slots, cells of {nbrs.cell_list_capacity}", file=sys.stderr, flush=True)
             continue
         reallocations = 0
         info = jax.tree.map(np.asarray, info)
@@ -157,7 +185,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
         if float(s.t) >= next_out - 1e-9 or done:
             if path is not None:
                 io.append(path, s, params.bathymetry, {k: np.concatenate(v) for k, v in pending.items()},
-                          nbrs.max_occupancy)
+                          nbrs.max_occupancy, nbrs.cell_list_capacity)
             pending = {k: [] for k in fields}
             while next_out <= float(s.t) + 1e-9:
                 next_out += every
@@ -180,7 +208,7 @@ def _fail(path, s, params, pending, nbrs, status, failed=None):
         names = io.snapshot_names(path)
         last = io.read_snapshot(path, names[-1]) if names else None
         io.append(path, s if last is None or int(last["step"]) != good else None, params.bathymetry,
-                  diag, nbrs.max_occupancy)
+                  diag, nbrs.max_occupancy, nbrs.cell_list_capacity)
     where = ""
     if failed is not None:
         where = f" between t = {float(s.t):.6g} s (step {good}, last good state) and t = {float(failed.t):.6g} s"

@@ -2,7 +2,7 @@
 
 Layout: root attributes ``scene``, ``config`` (JSON of every parameter), ``jaxsph_version``,
 ``units``; ``/snapshots/<step as 8 digits>`` with attributes ``t``, ``step``, ``status``,
-``neighbor_capacity`` and datasets ``x``, ``y`` (physical), ``u``, ``v``, ``p``, ``rho``, ``kind``
+``neighbor_capacity``, ``cell_capacity`` (the lists' sizes, for an exact resume) and datasets ``x``, ``y`` (physical), ``u``, ``v``, ``p``, ``rho``, ``kind``
 (0 = fluid), ``free_surface``, plus ``xi``, ``zeta`` (computational, for exact resume);
 ``/diagnostics`` with per-step ``t``, ``dt``, ``ppe_iterations``, ``ppe_residual``,
 ``max_speed``, ``fluid_volume``, ``step``, ``ppe_initial_residual`` (of the warm start),
@@ -76,7 +76,7 @@ def _extend(ds, new):
 
 
 def append(path, state: State | None, bathymetry, diagnostics: dict[str, np.ndarray],
-           neighbor_capacity: int | None = None):
+           neighbor_capacity: int | None = None, cell_capacity: int | None = None):
     """Appends diagnostics rows and (optionally) one snapshot, atomically. ``diagnostics`` may
     hold ``gauges``: per-step depths (steps, G) in the order of the file's gauges."""
     path = Path(path)
@@ -103,6 +103,8 @@ def append(path, state: State | None, bathymetry, diagnostics: dict[str, np.ndar
             grp.attrs["status"] = int(s["status"])
             if neighbor_capacity is not None:
                 grp.attrs["neighbor_capacity"] = int(neighbor_capacity)
+            if cell_capacity is not None:
+                grp.attrs["cell_capacity"] = int(cell_capacity)
             for k, v in dict(x=x, y=y, u=s["u"], v=s["v"], p=s["p"], rho=s["rho"], kind=s["kind"],
                              free_surface=s["free_surface"], xi=s["xi"], zeta=s["zeta"]).items():
                 grp.create_dataset(k, data=v)
@@ -129,8 +131,8 @@ def snapshot_names(path) -> list[str]:
 
 
 def read_snapshot(path, name: str | None = None) -> dict:
-    """A snapshot as a dict of arrays plus ``t``, ``step``, ``status``, ``neighbor_capacity``
-    (the last one when name is None)."""
+    """A snapshot as a dict of arrays plus its attributes ``t``, ``step``, ``status``,
+    ``neighbor_capacity``, ``cell_capacity`` (the last snapshot when name is None)."""
     with h5py.File(path, "r") as f:
         snaps = f["snapshots"]
         if not len(snaps):

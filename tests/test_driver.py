@@ -92,8 +92,8 @@ def test_forced_overflow_reallocates_or_stops(tmp_path, monkeypatch):
     real = driver._allocate
     calls = []
 
-    def tight(search, s, capacity=None):
-        nb = real(search, s, capacity)
+    def tight(search, s, capacity=None, cells=None):
+        nb = real(search, s, capacity, cells)
         if not calls:  # first list far too small: every chunk overflows until re-allocated
             nb = driver.with_capacity(search, s, nb, nb.max_occupancy // 2)
         calls.append(nb.max_occupancy)
@@ -107,6 +107,35 @@ def test_forced_overflow_reallocates_or_stops(tmp_path, monkeypatch):
     with pytest.raises(driver.SimulationError, match="neighbor list overflowed"):
         jaxsph.run(scene, 0.02, tmp_path / "fail.h5", chunk=CHUNK, progress=False, max_reallocations=0)
     assert io.read_snapshot(tmp_path / "fail.h5")["step"] == 0
+
+
+def test_cell_list_overflow_grows_the_cells_not_the_slots(tmp_path, monkeypatch):
+    """A first list whose cells hold half of what the fullest cell needs overflows in its cell
+    list: the driver grows the cells by 1.5x until they fit and keeps the slots per particle
+    (each slot costs in every step; growing them for a crowded cell made a 25k-particle dam break
+    several times dearer per step). The cell size is kept in the snapshots for a resume."""
+    scene = scenes.hydrostatic(**ARGS)
+    real = driver._allocate
+    sizes = []
+
+    def crowded(search, s, capacity=None, cells=None):
+        nb = real(search, s, capacity, cells)
+        if not sizes:
+            k = nb.max_occupancy
+            nb = search.allocate(s.xi, s.zeta, extra_capacity=-(nb.cell_list_capacity // 2))
+            nb = driver.with_capacity(search, s, nb, k)
+        sizes.append((nb.max_occupancy, nb.cell_list_capacity))
+        return nb
+
+    monkeypatch.setattr(driver, "_allocate", crowded)
+    events = []
+    final = jaxsph.run(scene, 0.02, tmp_path / "cells.h5", chunk=CHUNK, progress=False, events=events)
+    assert int(final.status) == 0 and len(sizes) >= 2
+    assert [e["overflow"] for e in events] == [["cells"]] * (len(sizes) - 1)
+    assert all(k == sizes[0][0] for k, _ in sizes)  # the slots are kept
+    for (_, c0), (_, c1) in zip(sizes, sizes[1:]):
+        assert c1 >= -(-3 * c0 // 2)
+    assert io.read_snapshot(tmp_path / "cells.h5")["cell_capacity"] == sizes[-1][1]
 
 
 def test_cli_scenes_and_bad_parameter(capsys):
