@@ -20,6 +20,8 @@ SCHEMES = ("2nd-1st", "0th-0th")  # paper Table 1
 DTYPES = ("float64", "float32")
 DS_MODES = ("velocity", "contact")  # where the dynamic stabilizer's correction goes
 PRECONDS = ("auto", "multigrid", "jacobi")  # PPE preconditioners (jaxsph.multigrid, the diagonal)
+WALL_VSTARS = ("gravity", "zero")  # the wall particles' predicted velocity in <div v*>
+SURFACE_DEPTHS = ("kernel", "half_spacing")  # the depth of the free-surface Dirichlet value (jaxsph.pressure)
 
 
 class Params(NamedTuple):
@@ -55,7 +57,14 @@ class Config:
     Operators: scheme "2nd-1st" or "0th-0th" (Table 1); transform False compiles the coordinate
     transformation out (flat bed); min_neighbors / max_cond the correction-matrix guard.
     Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
-    surface_offset: Dirichlet value rho0 g max(n_y, 0) d0/2 instead of 0 (jaxsph.pressure).
+    surface_offset: Dirichlet value rho0 g max(n_y, 0) delta instead of 0 (jaxsph.pressure);
+    surface_depth: how delta is found, "kernel" (default: d0 / 2 or deeper where the kernel
+    deficit says so, as for the second-row particles a steep bed flags) or "half_spacing" (d0 / 2
+    on every flagged particle, the earlier code).
+    relax_near_surface: False (default) relaxes only compressions on rows whose kernel support
+    reaches the free surface (``pressure.relaxation_weight``): their kernel deficit is the
+    surface's cut, and alpha (rho0_ref - <rho>) / dt^2 on it pulled the top row down onto the
+    second (0.6 g in a flat still tank). True: the paper's term on every row.
     free_surface_width: > 0 (default 0.05) blends the Dirichlet value into the PPE rows of
     flagged particles near the threshold, (beta - width) rho0_ref < <rho>_i < beta rho0_ref
     (``pressure.interior_weight``; XSPH weighted the same way): the run varies continuously with
@@ -63,12 +72,20 @@ class Config:
     a steep bed) no longer jump between a Dirichlet value and a PPE row (still tank, d0 = 1.25
     cm, R = 10 cm, 0.5 s: 11 % -> 0.9-2.1 % L2 in two runs, benchmarks/README.md). 0: the
     Dirichlet value on every flagged particle (the paper's choice).
-    clamp_pressure: negative pressures are set to 0 after the solve (fluid and wall rows), as in
+    clamp_pressure: negative pressures are set to 0 after the solve (fluid rows, and wall rows
+    with clamp_wall_pressure), as in
     MPS/ISPH free-surface practice: without it the divergence and relaxation terms of thin,
     irregular films (a dam-break front two or three particles deep) give suctions of several
     rho0 g d0 that pull the front back (at d0 = H0 / 6 its leading water stalled at 0.06-0.4
     of 2 sqrt(g H0) instead of running at 0.84). A kink in the bed gradient: gradient work sets
-    it False (README "Gradients").
+    it False (README "Gradients"). clamp_wall_pressure: False (default) keeps the wall ghosts'
+    extrapolated values, negative above the water line: at a corner where the surface meets a
+    side wall they continue the linear field the corner particle's gradient needs (clamped, the
+    corner particle of a still tank fell at 0.27 g).
+    wall_vstar: the wall particles' predicted velocity in <div v*>: "gravity" (default) v_w -
+    g dt, the body-force predictor of the walls, consistent with the extrapolation rows, which
+    already carry rho0 g (a still tank then needs no pressure transient: its first step's bulk
+    pressure was 30-60 % high with "zero"); "zero": v* = 0 (the paper, METHOD.md §5 step 5).
     PPE: ppe_solver (krylov.METHODS), ppe_tol (relative residual target), ppe_accept (a larger
     true residual stops the run), ppe_maxiter, ppe_fallback (a method that redoes a solve whose
     true residual exceeds ppe_accept, from where it stopped; None: no second try); ppe_precond:
@@ -107,7 +124,11 @@ class Config:
     free_surface_beta: float = 0.97
     free_surface_width: float = 0.05
     surface_offset: bool = True
+    surface_depth: str = "kernel"
+    wall_vstar: str = "gravity"
     clamp_pressure: bool = True
+    clamp_wall_pressure: bool = True
+    relax_near_surface: bool = False
     ppe_solver: str = "bicgstab"
     ppe_tol: float = 1e-8
     ppe_accept: float = 1e-6
@@ -147,6 +168,10 @@ class Config:
             raise ValueError(f"Config.ppe_precond must be one of {PRECONDS}, got {self.ppe_precond!r}")
         if self.ds_mode not in DS_MODES:
             raise ValueError(f"Config.ds_mode must be one of {DS_MODES}, got {self.ds_mode!r}")
+        if self.wall_vstar not in WALL_VSTARS:
+            raise ValueError(f"Config.wall_vstar must be one of {WALL_VSTARS}, got {self.wall_vstar!r}")
+        if self.surface_depth not in SURFACE_DEPTHS:
+            raise ValueError(f"Config.surface_depth must be one of {SURFACE_DEPTHS}, got {self.surface_depth!r}")
         if self.dtype not in DTYPES:
             raise ValueError(f"Config.dtype must be one of {DTYPES}, got {self.dtype!r}")
         if not 0 < self.free_surface_beta < 1:

@@ -9,10 +9,12 @@ Rows:
   bed shape;
 * free-surface fluid particles: a Dirichlet value, eliminated (known values move to the right-hand
   side; no identity rows). Either p = 0 at the particle (the paper's choice), or, with
-  ``surface_offset``, the hydrostatic pressure half a spacing below the surface,
-  p_s = rho0 g max(n_y, 0) d0 / 2 with n the physical outward normal: free-surface particles
-  sit at the centre of their d0 x d0 cell, half a spacing below the water line, and p = 0 there
-  shifts the whole pressure field by rho0 g d0 / 2 (0.9 % L2 in the paper's tank at d0 = 0.5 cm);
+  ``surface_offset``, the hydrostatic pressure at the particle's distance below the surface,
+  p_s = rho0 g max(n_y, 0) delta with n the physical outward normal: free-surface particles
+  sit half a spacing or more below the water line, and p = 0 there shifts the whole pressure
+  field by rho0 g d0 / 2 (0.9 % L2 in the paper's tank at d0 = 0.5 cm). delta is d0 / 2
+  (``depth="half_spacing"``) or read from the particle's kernel deficit (``depth="kernel"``,
+  ``surface_pressure``), which also covers the second-row particles a steep bed flags;
 * wall particles without fluid neighbors: p = 0, eliminated.
 
 With a blended free surface (``Config.free_surface_width`` > 0, ``interior_weight``) a fluid row
@@ -27,12 +29,15 @@ BiCGSTAB with Jacobi preconditioning and a warm start from the previous pressure
 """
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
-from . import krylov
+from . import kernels, krylov
+from .config import SURFACE_DEPTHS
 from . import multigrid as mg
 from .operators import Pairs, Stencil, missing_support
 
@@ -65,33 +70,98 @@ def interior_weight(ratio, beta, width):
     return t * t * (3.0 - 2.0 * t)
 
 
-def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0, h):
-    """p_s = rho0 g max(n_y, 0) d0 / 2 where ``free_surface`` (N,) is set (0 elsewhere).
+@functools.lru_cache(maxsize=None)
+def _half_plane_fraction():
+    """(q, F): F(q), q = d / h in [-2, 2], the fraction of the M4 kernel's weight lying below a
+    straight surface at distance d above the particle (a uniform continuum), increasing from 0 to 1
+    (F(0) = 1/2). Tabulated once on a fine quadrature."""
+    q = np.linspace(-2.0, 2.0, 801)
+    x = np.linspace(-2.0, 2.0, 3201)
+    with jax.ensure_compile_time_eval():  # a constant, also when first called inside jit
+        w = np.asarray(kernels.w(np.hypot(x[None, :], q[:, None]), 1.0), np.float64)
+    line = w.sum(1)
+    f = np.concatenate([[0.0], np.cumsum(0.5 * (line[1:] + line[:-1]))])
+    return q, f / f[-1]
+
+
+def kernel_depth(ratio, h):
+    """The distance d [length] of a particle below a straight free surface, in the pairs' frame,
+    from its kernel density ratio = <rho>_i / rho0_ref: d = h F^-1(ratio) (``_half_plane_fraction``),
+    (N,). A lattice surface row (ratio 0.76 at h = 1.2 d0) gives d0 / 2, the second row (0.99)
+    3 d0 / 2; ratio below 1/2 (spray) gives d < 0."""
+    q, f = _half_plane_fraction()
+    return h * jnp.interp(ratio, jnp.asarray(f, ratio.dtype), jnp.asarray(q, ratio.dtype))
+
+
+def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0, h, depth="half_spacing", ratio=None,
+                     beta=None):
+    """p_s = rho0 g max(n_y, 0) delta where ``free_surface`` (N,) is set (0 elsewhere).
 
     n: the physical outward normal from m = -sum_j V_j grad_w_ij (J applied), normalized with a
     floor, n = m / sqrt(|m|^2 + (0.1 / h)^2). At a flat lattice surface |m| h = 0.56, so n_y =
     0.984 there (p_s 1.6 % below rho0 g d0 / 2); where m vanishes (a flagged particle supported
     on all sides) the offset goes smoothly to 0. The plain normalization m / |m| has a derivative
     ~ 1 / |m|: in a sloshing run it amplified the tangent (d gauge / d bed) 500-fold in one step.
+
+    depth = "half_spacing": delta = d0 / 2, the depth of a lattice surface row. "kernel": the larger
+    of that and the physical distance to the surface read from the kernel deficit,
+    ``kernel_depth(min(ratio, beta), h)`` (ratio (N,) = <rho>_i / rho0_ref, beta the flag
+    threshold) in the computational frame, divided by |J^-T n_c| (n_c the computational unit
+    normal) to make it physical: d0 / 2 on the top row (exact there for a lattice; the kernel
+    estimate scatters by +-0.08 d0), the kernel depth on the deeper flagged particles. Under a
+    steep bed the computational frame is sheared: the surface tilts there (slope |h'|), the
+    kernel sees the second row at 1 / sqrt(1 + h'^2) of its depth and flags it, and d0 / 2 then
+    sets it a spacing too shallow (the paper's tank, R = 10 cm, d0 = 1.25 cm: 18 such particles
+    clear of the walls, p_s 1.08-1.11 rho0 g d0 low); the kernel depth is 0.30-0.34 low there (the
+    staircase tilts the estimated normal, which scales the value by n_y).
     """
+    if depth not in SURFACE_DEPTHS:
+        raise ValueError(f"surface_pressure: depth must be one of {SURFACE_DEPTHS}, got {depth!r}")
     mx, mz = missing_support(pr)
     mx_phys, my_phys = mx - hp * mz, mz
-    ny = my_phys / jnp.sqrt(mx_phys**2 + my_phys**2 + (SURFACE_NORMAL_FLOOR / h) ** 2)
-    return jnp.where(free_surface, rho0 * gravity * jnp.maximum(ny, 0.0) * 0.5 * d0, 0.0)
+    floor2 = (SURFACE_NORMAL_FLOOR / h) ** 2
+    n_y = my_phys / jnp.sqrt(mx_phys**2 + my_phys**2 + floor2)
+    value = jnp.maximum(n_y, 0.0) * 0.5 * d0
+    if depth == "kernel":
+        # n_y delta = n_y d_c / |J^-T n_c| = m_z |m| d_c / |J^-T m|^2, floored as above
+        vertical = mz * jnp.sqrt(mx**2 + mz**2 + floor2) / (mx_phys**2 + my_phys**2 + floor2)
+        d_c = jnp.maximum(kernel_depth(jnp.minimum(ratio, beta), h), 0.0)
+        value = jnp.maximum(value, jnp.maximum(vertical, 0.0) * d_c)
+    return jnp.where(free_surface, rho0 * gravity * value, 0.0)
+
+
+def relaxation_weight(pr: Pairs, weight, w_full):
+    """(N,) min over particle i and its neighbors j of 1 - (1 - weight_j) phi_ij, phi_ij =
+    min(1, W_ij / w_full) (w_full: W at 2 d0): with the interior weights s of the surface rows
+    (1 off the surface), 0 on the free surface and on every particle with a flagged neighbor
+    within 2 d0 (the top three rows of a lattice), 1 from 2h down, continuous in the positions (a
+    neighbor fades in over 2 d0 < r < 2h). Those rows' kernel deficit is the surface's cut of
+    their support (the second row of a lattice: <rho> = 0.989 rho0_ref), not a compression: the
+    relaxation term alpha (rho0_ref - <rho>) / dt^2 turns it into a source that pulls the
+    surface row down onto the second (a flat still tank, d0 = 1.25 cm: the second row 0.6
+    rho0 g d0 low after one step, the top row falling at 0.6 g)."""
+    phi = jnp.where(pr.mask, jnp.minimum(pr.w / w_full, 1.0), 0.0)
+    return jnp.minimum(weight, jnp.min(1.0 - (1.0 - weight[pr.idx]) * phi, axis=1))
 
 
 def assemble(pr: Pairs, laplacian: Stencil, fluid, free_surface, y_phys, div_vstar, rho,
-             *, rho0, rho0_ref, alpha, dt, gravity, p_surface=None, interior=None) -> PPE:
+             *, rho0, rho0_ref, alpha, dt, gravity, p_surface=None, interior=None, relax_weight=None) -> PPE:
     """Builds the PPE on all particles: fluid rows, wall extrapolation rows, Dirichlet values
     ``p_surface`` (N,) on free-surface particles (None: p = 0). With ``interior`` (N,), the
     weights s of ``interior_weight``, fluid rows are blended (module docstring) and
-    ``free_surface`` is ignored: rows with s = 0 are eliminated."""
+    ``free_surface`` is ignored: rows with s = 0 are eliminated. ``relax_weight`` (N,) scales
+    the relaxation term of each fluid row (``relaxation_weight``; None: 1)."""
     fluid_j = pr.mask & fluid[pr.idx]
     w_f = jnp.where(fluid_j, pr.w, 0.0)
     wall = ~fluid
     wall_active = wall & (jnp.sum(w_f, 1) > 0)
     lap = laplacian.coef[..., 0]
-    rhs_f = rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt)
+    if relax_weight is None:
+        rhs_f = rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt)
+    else:  # near the surface only compressions are relaxed (``relaxation_weight``)
+        excess = jnp.maximum(rho - rho0_ref, 0.0)
+        rho_eff = rho0_ref - relax_weight * (rho0_ref - rho) + (1 - relax_weight) * excess
+        rhs_f = rhs_fluid(div_vstar, rho_eff, rho0, rho0_ref, alpha, dt)
     p_s = jnp.zeros_like(rhs_f) if p_surface is None else p_surface
     shift = jnp.zeros_like(rhs_f)
     if interior is None:

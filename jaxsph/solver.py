@@ -126,20 +126,29 @@ def make_step(config: Config):
         # predictor (eq. 8 transformed, eq. 19); walls are no-slip, v = 0
         us = s.u + dt * params.nu * lap(s.u)[:, 0]
         vs = s.v + dt * (params.nu * lap(s.v)[:, 0] - params.gravity)
-        us, vs = jnp.where(fluid, us, 0.0), jnp.where(fluid, vs, 0.0)
+        # walls: v* = 0 (the paper) or the body-force predictor v_w - g dt (Config.wall_vstar)
+        wall_vs = 0.0 if config.wall_vstar == "zero" else -dt * params.gravity
+        us, vs = jnp.where(fluid, us, 0.0), jnp.where(fluid, vs, wall_vs)
         gu, gv = grad1(us), grad1(vs)
         div = co.physical_divergence(gu, gv, hp)  # hp = 0 when the transform is compiled out
 
         p_surf = None
         if config.surface_offset:
-            p_surf = pressure.surface_pressure(pr, hp, free, rho0=rho0, gravity=params.gravity, d0=d0, h=h)
-        ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=rho0_ref,
+            p_surf = pressure.surface_pressure(pr, hp, free, rho0=rho0, gravity=params.gravity, d0=d0, h=h,
+                                               depth=config.surface_depth, ratio=rho / rho0_ref,
+                                               beta=config.free_surface_beta)
+        relax = None
+        if not config.relax_near_surface:  # no relaxation where the support reaches the surface
+            s_rows = (jnp.where(fluid, ~free, True).astype(dtype) if interior is None
+                      else jnp.where(fluid, interior, 1.0).astype(dtype))
+            relax = pressure.relaxation_weight(pr, s_rows, kernels.w(jnp.asarray(2.0 * d0, dtype), h))
+        ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=rho0_ref, relax_weight=relax,
                                 alpha=params.alpha, dt=dt, gravity=params.gravity, p_surface=p_surf,
                                 interior=interior)
         sol, fell_back = solve_ppe(ppe, s.p, s.xi, s.zeta)
         p_new = sol.x.astype(dtype)
         if config.clamp_pressure:  # no tension at a free surface (Config.clamp_pressure)
-            p_new = jnp.maximum(p_new, 0.0)
+            p_new = jnp.maximum(p_new, 0.0) if config.clamp_wall_pressure else jnp.where(fluid, jnp.maximum(p_new, 0.0), p_new)
 
         # corrector (eq. 10 with J, METHOD.md §4.3)
         if config.scheme == "2nd-1st":

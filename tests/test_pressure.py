@@ -3,16 +3,20 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from jaxsph import kernels
 from jaxsph import operators as op
 from jaxsph import pressure, scenes, solver
 
 D0 = 1.0
 
 
-def _surface(xi, zeta, free, config):
+def _surface(xi, zeta, free, config, hp=None, depth="half_spacing", d0=D0):
+    """p_s with the lattice pairs of (xi, zeta) and the flag threshold's ratio <rho> / rho0_ref."""
     nbrs = solver.search_for(config).allocate(xi, zeta)
-    pr = op.pairs(xi, zeta, jnp.full(xi.shape, D0 * D0), nbrs.idx, jnp.asarray(config.h))
-    return pressure.surface_pressure(pr, jnp.zeros_like(xi), free, rho0=1.0, gravity=980.0, d0=D0, h=config.h)
+    pr = op.pairs(xi, zeta, jnp.full(xi.shape, d0 * d0), nbrs.idx, jnp.asarray(config.h))
+    ratio = op.density(pr, jnp.full(xi.shape, d0 * d0), config.h) / solver.reference_density(config)
+    return pressure.surface_pressure(pr, jnp.zeros_like(xi) if hp is None else hp, free, rho0=1.0, gravity=980.0,
+                                     d0=d0, h=config.h, depth=depth, ratio=ratio, beta=config.free_surface_beta), ratio
 
 
 def test_surface_value_on_a_flat_lattice_and_bounded_where_the_normal_vanishes():
@@ -29,17 +33,65 @@ def test_surface_value_on_a_flat_lattice_and_bounded_where_the_normal_vanishes()
     assert mid.sum() == 1
     i = int(np.argmax(mid))
     free = jnp.asarray(top | mid)
-    ps = np.asarray(_surface(s.xi, s.zeta, free, c))
+    ps = np.asarray(_surface(s.xi, s.zeta, free, c)[0])
     away = top & (np.asarray(s.xi) > 5) & (np.asarray(s.xi) < 45)  # clear of the side walls
     np.testing.assert_allclose(ps[away], 0.984 * 980.0 * D0 / 2, rtol=2e-3)
     assert np.all(ps[fluid & ~(top | mid)] == 0)
 
     def p_mid(dz):
-        return _surface(s.xi, s.zeta.at[i].add(dz), free, c)[i]
+        return _surface(s.xi, s.zeta.at[i].add(dz), free, c)[0][i]
 
     value, slope = jax.value_and_grad(p_mid)(-1e-6 * D0)
     assert abs(float(value)) < 1e-2  # m / |m| gives rho0 g d0 / 2 = 490 here
     assert abs(float(slope)) < 10 * 980.0  # ~3.3e3 per cm: 10 h / d0 times the offset's scale
+
+
+def test_kernel_depth_gives_the_hydrostatic_value_under_a_steep_bed():
+    """The paper's tank at R = 10 cm, d0 = 1.25 cm, as built: the sheared computational frame
+    flags second-row particles where |h'| is large (their kernel sees them at 1 / sqrt(1 + h'^2)
+    of their depth). The exact value there is rho0 g (H - y), 1.5 d0 deep; depth="half_spacing"
+    sets them at d0 / 2 (1.08-1.11 rho0 g d0 low); depth="kernel" must come within 0.4 (measured
+    0.30-0.34: the staircase tilts the estimated normal, which scales the value by n_y) and keep
+    the top row within 0.1 (measured 0.08; d0 / 2 is exact there by construction: 0.02)."""
+    d0 = 1.25
+    sc = scenes.hydrostatic(rsin=10.0, d0=d0)
+    s, c, bed = sc.state, sc.config, sc.params.bathymetry
+    fluid = np.asarray(s.kind) == 0
+    hp = bed.dh(s.xi)
+    ratio = _surface(s.xi, s.zeta, jnp.zeros(s.xi.shape, bool), c, d0=d0)[1]
+    flagged = fluid & (np.asarray(ratio) < c.free_surface_beta)
+    y = np.asarray(s.zeta + bed.h(s.xi))
+    exact = 980.0 * (50.0 - y)
+    clear = flagged & (np.asarray(s.xi) > 2 * d0) & (np.asarray(s.xi) < 50 - 2 * d0)
+    second = clear & (50.0 - y > d0)
+    assert second.sum() >= 10  # the steep bed flags second-row particles
+    errs = {}
+    for depth in ("kernel", "half_spacing"):
+        ps = np.asarray(_surface(s.xi, s.zeta, jnp.asarray(flagged), c, hp=hp, depth=depth, d0=d0)[0])
+        errs[depth] = np.abs(ps - exact) / (980.0 * d0)
+    top = clear & ~second
+    assert errs["kernel"][second].max() < 0.4, errs["kernel"][second].max()
+    assert errs["kernel"][top].max() < 0.1, errs["kernel"][top].max()
+    assert errs["half_spacing"][second].min() > 0.8  # the error the kernel depth cuts 3x
+
+
+def test_relaxation_weight_is_off_where_the_support_reaches_the_surface():
+    """Flat lattice, top row flagged (s = 0), h = 1.2 d0: the weight is 0 on the top three rows
+    (a flagged neighbor within 2 d0) and 1 from the fourth row down (3 d0 > 2h); with blended
+    weights it is the smallest s within 2 d0, and a flagged neighbor fades in continuously."""
+    sc = scenes.hydrostatic(rsin=0.0, d0=D0, width=20.0, depth=20.0)
+    s, c = sc.state, sc.config
+    fluid = np.asarray(s.kind) == 0
+    zeta = np.asarray(s.zeta)
+    rows = np.round((zeta[fluid].max() - zeta) / D0).astype(int)  # 0 = top row
+    nbrs = solver.search_for(c).allocate(s.xi, s.zeta)
+    pr = op.pairs(s.xi, s.zeta, jnp.full(s.xi.shape, D0 * D0), nbrs.idx, jnp.asarray(c.h))
+    weight = np.where(fluid & (rows == 0), 0.0, 1.0)
+    w_full = kernels.w(2.0 * D0, c.h)
+    w = np.asarray(pressure.relaxation_weight(pr, jnp.asarray(weight), w_full))
+    assert np.all(w[fluid & (rows <= 2)] == 0) and np.all(w[fluid & (rows >= 3)] == 1)
+    w2 = np.asarray(pressure.relaxation_weight(pr, jnp.asarray(np.where(fluid & (rows == 0), 0.4, 1.0)), w_full))
+    np.testing.assert_allclose(w2[fluid & (rows <= 2)], 0.4)
 
 
 def test_interior_weight_ramp():

@@ -59,7 +59,13 @@ def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
             "--preconds", "jacobi", "--results", tmp_path)  # the jaxsph half (PySPH takes minutes to build)
     assert r.returncode == 0, r.stderr[-2000:]
     j = json.loads((tmp_path / "pysph_compare_jaxsph_only.json").read_text())["jaxsph"]["jacobi"]
-    assert j["diagnosis"] == "ok" and j["chunks"] >= 1
+    assert j["diagnosis"] == "ok" and j["chunks"] >= 1 and j["steps"] >= 1
+    r = run(ROOT / "benchmarks" / "surface_study.py", "--rsin", "6", "--d0", "2.5", "--t-end", "0.005", "--bed", "cos",
+            "--variant", "flagged", '{"free_surface_width": 0.0}', "--work", tmp_path / "runs", "--results", tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    case = json.loads((tmp_path / "surface_study" / "cos_R6_d2.5_t0.005_flagged.json").read_text())
+    assert case["diagnosis"] == "ok" and case["rows"] and 0 < case["mean2"] < 0.05
+    assert "cos_R6_d2.5_t0.005_flagged" in json.loads((tmp_path / "surface_study.json").read_text())["table"]
 
 
 def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path):
