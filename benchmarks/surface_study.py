@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import RESULTS, write  # noqa: E402
 
 
-def cosine_bed(amplitude):
+def cosine_bed_class():
     """h = -R cos(2 pi x / 50): the sine bed moved by a quarter wavelength (h' = 0 at the walls)."""
     import jax.numpy as jnp
 
@@ -41,7 +41,7 @@ def cosine_bed(amplitude):
             return self.amplitude * self._k() ** 2 * jnp.cos(self._k() * x)
 
     bm._pytree(Cosine)
-    return Cosine(float(amplitude))
+    return Cosine
 
 
 def one(bed: str, rsin: float, d0: float, t_end: float, extra: dict, h5: Path) -> dict:
@@ -54,7 +54,8 @@ def one(bed: str, rsin: float, d0: float, t_end: float, extra: dict, h5: Path) -
 
     real = bm.Sinusoidal
     if bed == "cos":  # the scene builds its bed from bm.Sinusoidal
-        bm.Sinusoidal = lambda a: cosine_bed(a)
+        cosine = cosine_bed_class()
+        bm.Sinusoidal = lambda a: cosine(float(a))
     try:
         scene = scenes.hydrostatic(rsin=rsin, d0=d0, scheme="2nd-1st", output_interval=t_end / 10, **extra)
     finally:

@@ -58,13 +58,13 @@ class Config:
     transformation out (flat bed); min_neighbors / max_cond the correction-matrix guard.
     Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
     surface_offset: Dirichlet value rho0 g max(n_y, 0) delta instead of 0 (jaxsph.pressure);
-    surface_depth: how delta is found, "kernel" (default: d0 / 2 or deeper where the kernel
-    deficit says so, as for the second-row particles a steep bed flags) or "half_spacing" (d0 / 2
-    on every flagged particle, the earlier code).
-    relax_near_surface: False (default) relaxes only compressions on rows whose kernel support
-    reaches the free surface (``pressure.relaxation_weight``): their kernel deficit is the
-    surface's cut, and alpha (rho0_ref - <rho>) / dt^2 on it pulled the top row down onto the
-    second (0.6 g in a flat still tank). True: the paper's term on every row.
+    surface_depth: how delta is found, "half_spacing" (default: d0 / 2 on every flagged particle)
+    or "kernel" (d0 / 2 or deeper where the kernel deficit says so: right for the second-row
+    particles a steep bed flags, 0.3 instead of 1.1 rho0 g d0 off, but no gain over whole
+    still-tank runs, benchmarks/README.md "The still tank's surface").
+    The three options below (surface_depth, clamp_wall_pressure, wall_vstar) each remove a local
+    error measured in the first steps of a still tank; none improved the whole runs, so the
+    defaults keep the validated behaviour.
     free_surface_width: > 0 (default 0.05) blends the Dirichlet value into the PPE rows of
     flagged particles near the threshold, (beta - width) rho0_ref < <rho>_i < beta rho0_ref
     (``pressure.interior_weight``; XSPH weighted the same way): the run varies continuously with
@@ -78,14 +78,15 @@ class Config:
     irregular films (a dam-break front two or three particles deep) give suctions of several
     rho0 g d0 that pull the front back (at d0 = H0 / 6 its leading water stalled at 0.06-0.4
     of 2 sqrt(g H0) instead of running at 0.84). A kink in the bed gradient: gradient work sets
-    it False (README "Gradients"). clamp_wall_pressure: False (default) keeps the wall ghosts'
-    extrapolated values, negative above the water line: at a corner where the surface meets a
-    side wall they continue the linear field the corner particle's gradient needs (clamped, the
-    corner particle of a still tank fell at 0.27 g).
-    wall_vstar: the wall particles' predicted velocity in <div v*>: "gravity" (default) v_w -
-    g dt, the body-force predictor of the walls, consistent with the extrapolation rows, which
-    already carry rho0 g (a still tank then needs no pressure transient: its first step's bulk
-    pressure was 30-60 % high with "zero"); "zero": v* = 0 (the paper, METHOD.md §5 step 5).
+    it False (README "Gradients"). clamp_wall_pressure: True (default) clamps the wall ghosts
+    too; False keeps their extrapolated values, negative above the water line, which continue the
+    linear field a corner particle's gradient needs where the surface meets a side wall (clamped,
+    a still tank's corner particle has a 0.27 g gradient error at R = 10 cm).
+    wall_vstar: the wall particles' predicted velocity in <div v*>: "zero" (default) v* = 0 (the
+    paper, METHOD.md §5 step 5); "gravity": v_w - g dt, the walls' own body-force predictor,
+    consistent with the extrapolation rows, which already carry rho0 g (a still tank then starts
+    without a pressure transient: its first step's bulk pressure is 30-60 % high with "zero"; the
+    dam-break front at d0 = 2 cm is slower with it, G1 not reached by 1 s against 0.97 s).
     PPE: ppe_solver (krylov.METHODS), ppe_tol (relative residual target), ppe_accept (a larger
     true residual stops the run), ppe_maxiter, ppe_fallback (a method that redoes a solve whose
     true residual exceeds ppe_accept, from where it stopped; None: no second try); ppe_precond:
@@ -124,11 +125,10 @@ class Config:
     free_surface_beta: float = 0.97
     free_surface_width: float = 0.05
     surface_offset: bool = True
-    surface_depth: str = "kernel"
-    wall_vstar: str = "gravity"
+    surface_depth: str = "half_spacing"
+    wall_vstar: str = "zero"
     clamp_pressure: bool = True
     clamp_wall_pressure: bool = True
-    relax_near_surface: bool = False
     ppe_solver: str = "bicgstab"
     ppe_tol: float = 1e-8
     ppe_accept: float = 1e-6

@@ -130,38 +130,18 @@ def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0, h, depth
     return jnp.where(free_surface, rho0 * gravity * value, 0.0)
 
 
-def relaxation_weight(pr: Pairs, weight, w_full):
-    """(N,) min over particle i and its neighbors j of 1 - (1 - weight_j) phi_ij, phi_ij =
-    min(1, W_ij / w_full) (w_full: W at 2 d0): with the interior weights s of the surface rows
-    (1 off the surface), 0 on the free surface and on every particle with a flagged neighbor
-    within 2 d0 (the top three rows of a lattice), 1 from 2h down, continuous in the positions (a
-    neighbor fades in over 2 d0 < r < 2h). Those rows' kernel deficit is the surface's cut of
-    their support (the second row of a lattice: <rho> = 0.989 rho0_ref), not a compression: the
-    relaxation term alpha (rho0_ref - <rho>) / dt^2 turns it into a source that pulls the
-    surface row down onto the second (a flat still tank, d0 = 1.25 cm: the second row 0.6
-    rho0 g d0 low after one step, the top row falling at 0.6 g)."""
-    phi = jnp.where(pr.mask, jnp.minimum(pr.w / w_full, 1.0), 0.0)
-    return jnp.minimum(weight, jnp.min(1.0 - (1.0 - weight[pr.idx]) * phi, axis=1))
-
-
 def assemble(pr: Pairs, laplacian: Stencil, fluid, free_surface, y_phys, div_vstar, rho,
-             *, rho0, rho0_ref, alpha, dt, gravity, p_surface=None, interior=None, relax_weight=None) -> PPE:
+             *, rho0, rho0_ref, alpha, dt, gravity, p_surface=None, interior=None) -> PPE:
     """Builds the PPE on all particles: fluid rows, wall extrapolation rows, Dirichlet values
     ``p_surface`` (N,) on free-surface particles (None: p = 0). With ``interior`` (N,), the
     weights s of ``interior_weight``, fluid rows are blended (module docstring) and
-    ``free_surface`` is ignored: rows with s = 0 are eliminated. ``relax_weight`` (N,) scales
-    the relaxation term of each fluid row (``relaxation_weight``; None: 1)."""
+    ``free_surface`` is ignored: rows with s = 0 are eliminated."""
     fluid_j = pr.mask & fluid[pr.idx]
     w_f = jnp.where(fluid_j, pr.w, 0.0)
     wall = ~fluid
     wall_active = wall & (jnp.sum(w_f, 1) > 0)
     lap = laplacian.coef[..., 0]
-    if relax_weight is None:
-        rhs_f = rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt)
-    else:  # near the surface only compressions are relaxed (``relaxation_weight``)
-        excess = jnp.maximum(rho - rho0_ref, 0.0)
-        rho_eff = rho0_ref - relax_weight * (rho0_ref - rho) + (1 - relax_weight) * excess
-        rhs_f = rhs_fluid(div_vstar, rho_eff, rho0, rho0_ref, alpha, dt)
+    rhs_f = rhs_fluid(div_vstar, rho, rho0, rho0_ref, alpha, dt)
     p_s = jnp.zeros_like(rhs_f) if p_surface is None else p_surface
     shift = jnp.zeros_like(rhs_f)
     if interior is None:

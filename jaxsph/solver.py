@@ -137,12 +137,7 @@ def make_step(config: Config):
             p_surf = pressure.surface_pressure(pr, hp, free, rho0=rho0, gravity=params.gravity, d0=d0, h=h,
                                                depth=config.surface_depth, ratio=rho / rho0_ref,
                                                beta=config.free_surface_beta)
-        relax = None
-        if not config.relax_near_surface:  # no relaxation where the support reaches the surface
-            s_rows = (jnp.where(fluid, ~free, True).astype(dtype) if interior is None
-                      else jnp.where(fluid, interior, 1.0).astype(dtype))
-            relax = pressure.relaxation_weight(pr, s_rows, kernels.w(jnp.asarray(2.0 * d0, dtype), h))
-        ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=rho0_ref, relax_weight=relax,
+        ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=rho0_ref,
                                 alpha=params.alpha, dt=dt, gravity=params.gravity, p_surface=p_surf,
                                 interior=interior)
         sol, fell_back = solve_ppe(ppe, s.p, s.xi, s.zeta)

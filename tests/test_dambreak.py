@@ -40,9 +40,9 @@ def test_sill_scene_volume_walls_and_gauges(sill_run, report):
     assert inside.all()
 
 
-@pytest.mark.xfail(strict=True, reason="known defect (issue 5 note): at d0 = 2 cm the first water does not "
-                   "reach G1 within 1 s against 0.71 s for 2 sqrt(g H0) (0.97 s, +36 %, with the walls' v* = 0 of "
-                   "the earlier code); the coherent front runs at 0.37 of 2 sqrt(g H0), the leading water at 0.70")
+@pytest.mark.xfail(strict=True, reason="known defect (issue 5 note): at d0 = 2 cm the first water reaches "
+                   "G1 at 0.97 s against 0.71 s for 2 sqrt(g H0) (+36 %; +29-31 % with flagged Dirichlet rows); the "
+                   "coherent front runs at about 0.40 of 2 sqrt(g H0), the leading water at 0.73")
 def test_sill_front_reaches_g1_with_the_dambreak_celerity(sill_run, report):
     """Arrival of the front at G1 (the G1 depth rising 0.02 H0) against the dry-bed dam-break
     celerity 2 sqrt(g H0) over the 154.5 cm from the gate, within 20 %."""

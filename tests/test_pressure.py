@@ -3,7 +3,6 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from jaxsph import kernels
 from jaxsph import operators as op
 from jaxsph import pressure, scenes, solver
 
@@ -73,25 +72,6 @@ def test_kernel_depth_gives_the_hydrostatic_value_under_a_steep_bed():
     assert errs["kernel"][second].max() < 0.4, errs["kernel"][second].max()
     assert errs["kernel"][top].max() < 0.1, errs["kernel"][top].max()
     assert errs["half_spacing"][second].min() > 0.8  # the error the kernel depth cuts 3x
-
-
-def test_relaxation_weight_is_off_where_the_support_reaches_the_surface():
-    """Flat lattice, top row flagged (s = 0), h = 1.2 d0: the weight is 0 on the top three rows
-    (a flagged neighbor within 2 d0) and 1 from the fourth row down (3 d0 > 2h); with blended
-    weights it is the smallest s within 2 d0, and a flagged neighbor fades in continuously."""
-    sc = scenes.hydrostatic(rsin=0.0, d0=D0, width=20.0, depth=20.0)
-    s, c = sc.state, sc.config
-    fluid = np.asarray(s.kind) == 0
-    zeta = np.asarray(s.zeta)
-    rows = np.round((zeta[fluid].max() - zeta) / D0).astype(int)  # 0 = top row
-    nbrs = solver.search_for(c).allocate(s.xi, s.zeta)
-    pr = op.pairs(s.xi, s.zeta, jnp.full(s.xi.shape, D0 * D0), nbrs.idx, jnp.asarray(c.h))
-    weight = np.where(fluid & (rows == 0), 0.0, 1.0)
-    w_full = kernels.w(2.0 * D0, c.h)
-    w = np.asarray(pressure.relaxation_weight(pr, jnp.asarray(weight), w_full))
-    assert np.all(w[fluid & (rows <= 2)] == 0) and np.all(w[fluid & (rows >= 3)] == 1)
-    w2 = np.asarray(pressure.relaxation_weight(pr, jnp.asarray(np.where(fluid & (rows == 0), 0.4, 1.0)), w_full))
-    np.testing.assert_allclose(w2[fluid & (rows <= 2)], 0.4)
 
 
 def test_interior_weight_ramp():
