@@ -54,16 +54,21 @@ def _allocate(search, s, capacity=None, cells=None):
     return with_capacity(search, s, nbrs, k) if k != nbrs.max_occupancy else nbrs
 
 
+OVERFLOWS = (("neighbors", PEC.NEIGHBOR_LIST_OVERFLOW), ("cells", PEC.CELL_LIST_OVERFLOW))
+
+
 def _grown(search, s, nbrs, code: int):
-    """The list re-allocated at s after an overflow: 1.5x the slots per particle where the list
-    overflowed, 1.5x the cell capacity where the cell list did (a crowded cell; the slots are kept,
-    since every slot costs in every step), never smaller than before."""
+    """(list, what): the list re-allocated at s after an overflow, 1.5x the slots per particle
+    where the list overflowed, 1.5x the cell capacity where the cell list did (a crowded cell;
+    the slots are kept, since every slot costs in every step), never smaller than before; what:
+    the names of the overflows in ``code`` (``OVERFLOWS``)."""
+    what = [name for name, bit in OVERFLOWS if code & bit]
     k, cells = nbrs.max_occupancy, nbrs.cell_list_capacity
-    if code & PEC.NEIGHBOR_LIST_OVERFLOW or cells is None:
+    if "neighbors" in what or cells is None:
         k = int(math.ceil(1.5 * k))
-    if cells is not None and code & PEC.CELL_LIST_OVERFLOW:
+    if cells is not None and "cells" in what:
         cells = int(math.ceil(1.5 * cells))
-    return _allocate(search, s, capacity=k, cells=cells)
+    return _allocate(search, s, capacity=k, cells=cells), what
 
 
 def with_capacity(search, s, nbrs, k: int):
@@ -161,10 +166,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
             reallocations += 1
             if reallocations > max_reallocations:
                 _fail(path, s, params, pending, nbrs, status)
-            code = int(nb1.error.code)
-            nbrs = _grown(search, s, nbrs, code)
-            what = [w for w, bit in (("neighbors", PEC.NEIGHBOR_LIST_OVERFLOW), ("cells", PEC.CELL_LIST_OVERFLOW))
-                    if code & bit]
+            nbrs, what = _grown(search, s, nbrs, int(nb1.error.code))
             if events is not None:
                 events.append(dict(step=int(s.step), call=calls - 1, overflow=what,
                                    capacity=int(nbrs.max_occupancy), cells=nbrs.cell_list_capacity))

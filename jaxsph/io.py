@@ -2,8 +2,9 @@
 
 Layout: root attributes ``scene``, ``config`` (JSON of every parameter), ``jaxsph_version``,
 ``units``; ``/snapshots/<step as 8 digits>`` with attributes ``t``, ``step``, ``status``,
-``neighbor_capacity``, ``cell_capacity`` (the lists' sizes, for an exact resume) and datasets ``x``, ``y`` (physical), ``u``, ``v``, ``p``, ``rho``, ``kind``
-(0 = fluid), ``free_surface``, plus ``xi``, ``zeta`` (computational, for exact resume);
+``neighbor_capacity``, ``cell_capacity`` (the lists' sizes, for an exact resume) and datasets
+``x``, ``y`` (physical), ``u``, ``v``, ``p``, ``rho``, ``kind`` (0 = fluid), ``free_surface``,
+plus ``xi``, ``zeta`` (computational, for exact resume);
 ``/diagnostics`` with per-step ``t``, ``dt``, ``ppe_iterations``, ``ppe_residual``,
 ``max_speed``, ``fluid_volume``, ``step``, ``ppe_initial_residual`` (of the warm start),
 ``ppe_fallback`` (1 where the GMRES retry was used); ``/gauges/<name>`` (one per configured

@@ -143,7 +143,8 @@ def make_step(config: Config):
         sol, fell_back = solve_ppe(ppe, s.p, s.xi, s.zeta)
         p_new = sol.x.astype(dtype)
         if config.clamp_pressure:  # no tension at a free surface (Config.clamp_pressure)
-            p_new = jnp.maximum(p_new, 0.0) if config.clamp_wall_pressure else jnp.where(fluid, jnp.maximum(p_new, 0.0), p_new)
+            clamped = jnp.maximum(p_new, 0.0)
+            p_new = clamped if config.clamp_wall_pressure else jnp.where(fluid, clamped, p_new)
 
         # corrector (eq. 10 with J, METHOD.md §4.3)
         if config.scheme == "2nd-1st":

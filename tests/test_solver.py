@@ -172,3 +172,24 @@ def test_frozen_ds_gradient_drops_only_the_stabilizer_term():
     assert np.max(np.abs(np.asarray(frozen - off))) > 1e-3  # the stabilizer acted in the forward step
     assert np.max(np.abs(np.asarray(t_off))) > 1e-6  # the tangent is not trivially zero
     np.testing.assert_allclose(np.asarray(t_frozen), np.asarray(t_off), rtol=0, atol=1e-12)
+
+
+def test_wall_options_on_a_still_tank():
+    """A flat still tank, one step from rest. wall_vstar="gravity" (the walls' v* = -g dt) leaves
+    the bulk pressure near hydrostatic (measured 5.4 % L2, the offset the relaxation term makes on
+    the second row; with v*_w = 0 the fluid falls into the bed in <div v*>: 41 %), and clamp_wall_pressure=False keeps negative
+    extrapolated values on the side-wall ghosts above the water line (clamped: none)."""
+    sc = scenes.hydrostatic(rsin=0.0, d0=1.25, width=20.0, depth=20.0)
+    nbrs = solver.search_for(sc.config).allocate(sc.state.xi, sc.state.zeta)
+    fluid = np.asarray(sc.state.kind) == 0
+    wall = ~fluid
+    deep = fluid & (np.asarray(sc.state.zeta) < 10.0)
+    out = {}
+    for name, kw in {"zero": {}, "gravity": dict(wall_vstar="gravity", clamp_wall_pressure=False)}.items():
+        config = dataclasses.replace(sc.config, **kw)
+        (s1, _), _ = jax.jit(lambda c, p: solver.make_step(config)(c, p))((sc.state, nbrs), sc.params)
+        p1, y = np.asarray(s1.p), np.asarray(s1.zeta)
+        exact = 980.0 * (20.0 - y)
+        out[name] = (np.linalg.norm((p1 - exact)[deep]) / np.linalg.norm(exact[deep]), p1[wall & (y > 20.0)].min())
+    assert out["gravity"][0] < 0.1 and out["zero"][0] > 0.3, out
+    assert out["gravity"][1] < 0.0 == out["zero"][1]
