@@ -132,14 +132,15 @@ def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str) -> dict:
     except jaxsph.SimulationError as e:
         res["diagnosis"] = str(e)
         steps = int(e.state.step)
-    bad = {0} | {e["call"] for e in events} | {e["call"] + 1 for e in events}
+    overflowed = {e["call"] for e in events}
+    bad = {0} | overflowed | {c + 1 for c in overflowed}  # compiling or cut short
     steady = [t for i, t in enumerate(timings) if i not in bad]
     res.update(chunks=len(timings), steps=steps, reallocations=events, compile_s=compile_estimate(timings),
                chunk_wall_s=timings)
     if steady:
         res.update(us_per_particle_step=1e6 * float(np.median(steady)) / (25 * n),
                    wall_s_per_simulated_s_at_most_dt=float(np.median(steady)) / (25 * dt))
-    first_steps = min(steps, 25) if 0 not in {e["call"] for e in events} else 0
+    first_steps = min(steps, 25) if 0 not in overflowed else 0
     if steps > first_steps:
         res["overall_us_per_particle_step"] = 1e6 * sum(timings[1:]) / ((steps - first_steps) * n)
     return res

@@ -1,8 +1,8 @@
 """What disturbs the still tank's free surface: the paper's tank under surface-treatment variants.
 
   python benchmarks/surface_study.py --rsin 0 2 6 10 --d0 1.25 --t-end 0.5 \
-      --variant old '{"surface_depth": "half_spacing", "wall_vstar": "zero", "clamp_wall_pressure": true, "relax_near_surface": true}' \
-      --variant new '{}'
+      --variant defaults '{}' \
+      --variant options '{"surface_depth": "kernel", "wall_vstar": "gravity", "clamp_wall_pressure": false}'
   python benchmarks/surface_study.py --bed cos ...   # h = -R cos(2 pi x / 50): flat at the walls
 
 Each (variant, R) runs the hydrostatic scene (2nd-1st, Table 2 parameters scaled to d0) to t_end
