@@ -22,6 +22,8 @@ DS_MODES = ("velocity", "contact")  # where the dynamic stabilizer's correction 
 PRECONDS = ("auto", "multigrid", "jacobi")  # PPE preconditioners (jaxsph.multigrid, the diagonal)
 WALL_VSTARS = ("gravity", "zero")  # the wall particles' predicted velocity in <div v*>
 SURFACE_DEPTHS = ("kernel", "half_spacing")  # the depth of the free-surface Dirichlet value (jaxsph.pressure)
+RELAXATION_TARGETS = ("lattice", "initial")
+SURFACE_FRAMES = ("computational", "physical")  # where the free-surface flag's kernel ratio is read  # the density the PPE's relaxation term aims at
 
 
 class Params(NamedTuple):
@@ -62,7 +64,16 @@ class Config:
     or "kernel" (d0 / 2 or deeper where the kernel deficit says so: right for the second-row
     particles a steep bed flags, 0.3 instead of 1.1 rho0 g d0 off, but no gain over whole
     still-tank runs, benchmarks/README.md "The still tank's surface").
-    The three options below (surface_depth, clamp_wall_pressure, wall_vstar) each remove a local
+    free_surface_frame: "computational" (default) flags <rho>_i / rho0_ref < beta in the frame;
+    "physical" first maps the ratio to the particle's physical distance from the surface
+    (``pressure.physical_ratio``): under a steep bed the sheared frame otherwise flags second-row
+    particles and gives them a Dirichlet value a spacing too shallow.
+    relaxation_target: the density the relaxation term of eq. (11) aims at, "lattice" (default,
+    rho0_ref, the paper) or "initial" (each particle's kernel density of its first step, kept in
+    State.rho_target): the scene's initial lattice is then at rest for the term, so the rows
+    whose support the surface cuts and the columns the bed stretches are not pushed toward the
+    flat lattice's density (the paper's tank at R = 10 cm, first step: 25 -> 0.7 rho0 g d0 rms).
+    The options below (surface_depth, clamp_wall_pressure, wall_vstar) each remove a local
     error measured in the first steps of a still tank; none improved the whole runs, so the
     defaults keep the validated behaviour.
     free_surface_width: > 0 (default 0.05) blends the Dirichlet value into the PPE rows of
@@ -127,6 +138,8 @@ class Config:
     surface_offset: bool = True
     surface_depth: str = "half_spacing"
     wall_vstar: str = "zero"
+    relaxation_target: str = "lattice"
+    free_surface_frame: str = "computational"
     clamp_pressure: bool = True
     clamp_wall_pressure: bool = True
     ppe_solver: str = "bicgstab"
@@ -170,6 +183,12 @@ class Config:
             raise ValueError(f"Config.ds_mode must be one of {DS_MODES}, got {self.ds_mode!r}")
         if self.wall_vstar not in WALL_VSTARS:
             raise ValueError(f"Config.wall_vstar must be one of {WALL_VSTARS}, got {self.wall_vstar!r}")
+        if self.relaxation_target not in RELAXATION_TARGETS:
+            raise ValueError(f"Config.relaxation_target must be one of {RELAXATION_TARGETS}, "
+                             f"got {self.relaxation_target!r}")
+        if self.free_surface_frame not in SURFACE_FRAMES:
+            raise ValueError(f"Config.free_surface_frame must be one of {SURFACE_FRAMES}, "
+                             f"got {self.free_surface_frame!r}")
         if self.surface_depth not in SURFACE_DEPTHS:
             raise ValueError(f"Config.surface_depth must be one of {SURFACE_DEPTHS}, got {self.surface_depth!r}")
         if self.dtype not in DTYPES:

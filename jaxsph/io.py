@@ -4,7 +4,7 @@ Layout: root attributes ``scene``, ``config`` (JSON of every parameter), ``jaxsp
 ``units``; ``/snapshots/<step as 8 digits>`` with attributes ``t``, ``step``, ``status``,
 ``neighbor_capacity``, ``cell_capacity`` (the lists' sizes, for an exact resume) and datasets
 ``x``, ``y`` (physical), ``u``, ``v``, ``p``, ``rho``, ``kind`` (0 = fluid), ``free_surface``,
-plus ``xi``, ``zeta`` (computational, for exact resume);
+plus ``xi``, ``zeta`` (computational) and ``rho_target`` (the relaxation target), for exact resume;
 ``/diagnostics`` with per-step ``t``, ``dt``, ``ppe_iterations``, ``ppe_residual``,
 ``max_speed``, ``fluid_volume``, ``step``, ``ppe_initial_residual`` (of the warm start),
 ``ppe_fallback`` (1 where the GMRES retry was used); ``/gauges/<name>`` (one per configured
@@ -106,8 +106,8 @@ def append(path, state: State | None, bathymetry, diagnostics: dict[str, np.ndar
                 grp.attrs["neighbor_capacity"] = int(neighbor_capacity)
             if cell_capacity is not None:
                 grp.attrs["cell_capacity"] = int(cell_capacity)
-            for k, v in dict(x=x, y=y, u=s["u"], v=s["v"], p=s["p"], rho=s["rho"], kind=s["kind"],
-                             free_surface=s["free_surface"], xi=s["xi"], zeta=s["zeta"]).items():
+            for k, v in dict(x=x, y=y, u=s["u"], v=s["v"], p=s["p"], rho=s["rho"], rho_target=s["rho_target"],
+                             kind=s["kind"], free_surface=s["free_surface"], xi=s["xi"], zeta=s["zeta"]).items():
                 grp.create_dataset(k, data=v)
 
     _atomic(path, write)

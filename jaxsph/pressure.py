@@ -93,6 +93,25 @@ def kernel_depth(ratio, h):
     return h * jnp.interp(ratio, jnp.asarray(f, ratio.dtype), jnp.asarray(q, ratio.dtype))
 
 
+def physical_ratio(pr: Pairs, hp, ratio, h):
+    """The kernel density ratio (N,) a particle would have at its physical distance from the surface.
+
+    The computational frame is sheared where h' != 0: a straight surface tilts there and a
+    particle sits at d_c = h F^-1(ratio) from it in the frame (``kernel_depth``), but at
+    d_p = d_c / |J^-T n_c| physically (n_c the frame's unit outward normal, m / |m| with the floor
+    of ``surface_pressure``; |J^-T n_c| = 1 / sqrt(1 + h'^2) under a flat physical surface). Returns
+    max(ratio, F(d_p / h)): only raised, so a particle whose cut support the shear explains is not
+    flagged (the paper's tank, R = 10 cm, d0 = 1.25 cm: second-row ratios 0.92-1.0, physically
+    0.97-1.0), while a poorly defined normal (|m| small: ratio near 1) cannot flag anything."""
+    mx, mz = missing_support(pr)
+    floor2 = (SURFACE_NORMAL_FLOOR / h) ** 2
+    scale = jnp.sqrt((mx**2 + mz**2 + floor2) / ((mx - hp * mz) ** 2 + mz**2 + floor2))  # 1 / |J^-T n_c|
+    d_c = kernel_depth(jnp.clip(ratio, 0.5, 1.0), h)
+    q, f = _half_plane_fraction()
+    raised = jnp.interp(d_c * scale / h, jnp.asarray(q, ratio.dtype), jnp.asarray(f, ratio.dtype))
+    return jnp.where(ratio > 0.5, jnp.maximum(ratio, raised), ratio)
+
+
 def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0, h, depth="half_spacing", ratio=None,
                      beta=None):
     """p_s = rho0 g max(n_y, 0) delta where ``free_surface`` (N,) is set (0 elsewhere).

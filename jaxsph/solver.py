@@ -69,6 +69,19 @@ def ppe_solver(config: Config):
     return solve
 
 
+def relaxation_target(config: Config, previous, rho, rho0_ref):
+    """The density (N,) or scalar the relaxation term of eq. (11) aims at (Config.relaxation_target).
+
+    "lattice": rho0_ref everywhere. "initial": each particle's kernel density of its first step
+    (previous (N,) is 0 until then), so that the scene's initial lattice is at rest for the
+    relaxation term: a near-surface row whose support the surface cuts is not pulled toward the
+    full-support density, nor a column that the bed stretches toward the flat lattice's.
+    """
+    if config.relaxation_target == "lattice":
+        return rho0_ref
+    return jnp.where(previous > 0, previous, rho)
+
+
 def make_step(config: Config):
     """Returns step((state, nbrs), params) -> ((state, nbrs), info), pure and jittable."""
     search = search_for(config)
@@ -117,10 +130,13 @@ def make_step(config: Config):
             dt = jnp.asarray(params.dt, dtype)
 
         rho = rho0 * op.density(pr, vol, h)
-        free = fluid & (rho < config.free_surface_beta * rho0_ref)
+        ratio = rho / rho0_ref  # the free-surface flag's measure (Config.free_surface_frame)
+        if config.transform and config.free_surface_frame == "physical":
+            ratio = pressure.physical_ratio(pr, hp, ratio, h)
+        free = fluid & (ratio < config.free_surface_beta)
         interior = None  # blended free surface: the weight s of the PPE row (Config.free_surface_width)
         if config.free_surface_width > 0:
-            interior = jnp.where(fluid, pressure.interior_weight(rho / rho0_ref, config.free_surface_beta,
+            interior = jnp.where(fluid, pressure.interior_weight(ratio, config.free_surface_beta,
                                                                  config.free_surface_width), 1.0)
 
         # predictor (eq. 8 transformed, eq. 19); walls are no-slip, v = 0
@@ -137,7 +153,8 @@ def make_step(config: Config):
             p_surf = pressure.surface_pressure(pr, hp, free, rho0=rho0, gravity=params.gravity, d0=d0, h=h,
                                                depth=config.surface_depth, ratio=rho / rho0_ref,
                                                beta=config.free_surface_beta)
-        ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=rho0_ref,
+        target = relaxation_target(config, s.rho_target, rho, rho0_ref)
+        ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=target,
                                 alpha=params.alpha, dt=dt, gravity=params.gravity, p_surface=p_surf,
                                 interior=interior)
         sol, fell_back = solve_ppe(ppe, s.p, s.xi, s.zeta)
@@ -203,7 +220,7 @@ def make_step(config: Config):
         status |= jnp.where(dt < config.dt_min, st.DT_TOO_SMALL, 0)
         status = status.astype(jnp.int32)
 
-        new = st.State(xi1, zeta1, u1, v1, p_new, rho, free, s.kind, s.t + dt, s.step + 1, status)
+        new = st.State(xi1, zeta1, u1, v1, p_new, rho, jnp.broadcast_to(target, rho.shape).astype(dtype), free, s.kind, s.t + dt, s.step + 1, status)
         bulk = fluid & ~free
         info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, ppe_residual=sol.residual, ppe_initial_residual=sol.initial_residual, ppe_fallback=fell_back,
                     max_speed=jnp.max(jnp.where(fluid, kernels.safe_hypot(u1, v1), 0.0)),

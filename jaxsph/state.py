@@ -40,8 +40,9 @@ class State(NamedTuple):
 
     xi, zeta: computational positions [length]; u, v: physical velocity [length/s];
     p: pressure [mass/(length s^2)]; rho: kernel density <rho>_i of the last step
-    [mass/length^3]; free_surface: flags of the last step; kind: FLUID or WALL;
-    t: time [s]; step: step count; status: error bits (0 = ok).
+    [mass/length^3]; rho_target: each particle's relaxation target density [mass/length^3]
+    (``Config.relaxation_target``; 0 until the first step sets it); free_surface: flags of the
+    last step; kind: FLUID or WALL; t: time [s]; step: step count; status: error bits (0 = ok).
     """
 
     xi: jax.Array
@@ -50,6 +51,7 @@ class State(NamedTuple):
     v: jax.Array
     p: jax.Array
     rho: jax.Array
+    rho_target: jax.Array
     free_surface: jax.Array
     kind: jax.Array
     t: jax.Array

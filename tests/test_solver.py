@@ -193,3 +193,31 @@ def test_wall_options_on_a_still_tank():
         out[name] = (np.linalg.norm((p1 - exact)[deep]) / np.linalg.norm(exact[deep]), p1[wall & (y > 20.0)].min())
     assert out["gravity"][0] < 0.1 and out["zero"][0] > 0.3, out
     assert out["gravity"][1] < 0.0 == out["zero"][1]
+
+
+def test_initial_relaxation_target_and_physical_surface_frame_under_a_steep_bed():
+    """The paper's tank at R = 10 cm (d0 = 2.5 cm), one step from rest, walls' v* with gravity.
+    The lattice reference pulls the stretched columns and the cut-support rows toward the flat
+    lattice's density (pressure 25 rho0 g d0 rms off); each particle's initial density as the
+    target removes that (measured 0.68); the physical surface frame stops the sheared frame from
+    flagging second-row particles (11 of them) and with them the d0 / 2 Dirichlet values a spacing
+    too shallow (0.09)."""
+    d0 = 2.5
+    sc = scenes.hydrostatic(rsin=10.0, d0=d0)
+    nbrs = solver.search_for(sc.config).allocate(sc.state.xi, sc.state.zeta)
+    fluid = np.asarray(sc.state.kind) == 0
+    y = np.asarray(co.to_physical(sc.state.xi, sc.state.zeta, sc.params.bathymetry)[1])
+    top = fluid & (y > 50.0 - d0)
+    out = {}
+    for name, kw in {"lattice": {}, "initial": dict(relaxation_target="initial"),
+                     "physical": dict(relaxation_target="initial", free_surface_frame="physical")}.items():
+        config = dataclasses.replace(sc.config, wall_vstar="gravity", **kw)
+        (s1, _), _ = jax.jit(lambda c, p: solver.make_step(config)(c, p))((sc.state, nbrs), sc.params)
+        err = (np.asarray(s1.p) - 980.0 * (50.0 - y))[fluid] / (980.0 * d0)
+        flagged = np.asarray(s1.free_surface)
+        out[name] = (float(np.sqrt(np.mean(err**2))), int((flagged & ~top).sum()), int((flagged & top).sum()))
+        if name != "lattice":  # the target is each particle's first-step density
+            np.testing.assert_allclose(np.asarray(s1.rho_target), np.asarray(s1.rho))
+    assert out["lattice"][0] > 10 and out["initial"][0] < 1.0 and out["physical"][0] < 0.2, out
+    assert out["initial"][1] > 5 and out["physical"][1] == 0, out
+    assert out["lattice"][2] == out["physical"][2] == top.sum(), out
