@@ -22,8 +22,9 @@ DS_MODES = ("velocity", "contact")  # where the dynamic stabilizer's correction 
 PRECONDS = ("auto", "multigrid", "jacobi")  # PPE preconditioners (jaxsph.multigrid, the diagonal)
 WALL_VSTARS = ("gravity", "zero")  # the wall particles' predicted velocity in <div v*>
 SURFACE_DEPTHS = ("kernel", "half_spacing")  # the depth of the free-surface Dirichlet value (jaxsph.pressure)
-RELAXATION_TARGETS = ("lattice", "initial")
-SURFACE_FRAMES = ("computational", "physical")  # where the free-surface flag's kernel ratio is read  # the density the PPE's relaxation term aims at
+RELAXATION_TARGETS = ("lattice", "initial")  # the density the PPE's relaxation term aims at
+SURFACE_FRAMES = ("computational", "physical")  # where the free-surface flag's kernel ratio is read
+NORMAL_WALLS = ("all", "below")  # the wall ghosts the free-surface normal counts
 
 
 class Params(NamedTuple):
@@ -73,6 +74,14 @@ class Config:
     State.rho_target): the scene's initial lattice is then at rest for the term, so the rows
     whose support the surface cuts and the columns the bed stretches are not pushed toward the
     flat lattice's density (the paper's tank at R = 10 cm, first step: 25 -> 0.7 rho0 g d0 rms).
+    hydrostatic_split: the corrector takes grad p = grad(p + rho0 g y) - rho0 g e_y, the stencil
+    acting on the departure from the hydrostatic field only (scheme "2nd-1st": a difference-form
+    gradient). An identity of the continuum; discretely, the hydrostatic field is quadratic in
+    the computational frame where h'' != 0, and the first-order gradient is wrong on it at rows
+    whose support is one-sided (the free surface), an error h' turns into a horizontal force.
+    normal_walls: the wall ghosts the free-surface normal counts, "all" (default) or "below"
+    (the ghosts above the particle left out: above the water line they tilt a corner particle's
+    normal, and its Dirichlet value n_y rho0 g d0 / 2 falls 0.4 rho0 g d0 low at R = 10 cm).
     The options below (surface_depth, clamp_wall_pressure, wall_vstar) each remove a local
     error measured in the first steps of a still tank; none improved the whole runs, so the
     defaults keep the validated behaviour.
@@ -140,6 +149,8 @@ class Config:
     wall_vstar: str = "zero"
     relaxation_target: str = "lattice"
     free_surface_frame: str = "computational"
+    hydrostatic_split: bool = False
+    normal_walls: str = "all"
     clamp_pressure: bool = True
     clamp_wall_pressure: bool = True
     ppe_solver: str = "bicgstab"
@@ -186,6 +197,11 @@ class Config:
         if self.relaxation_target not in RELAXATION_TARGETS:
             raise ValueError(f"Config.relaxation_target must be one of {RELAXATION_TARGETS}, "
                              f"got {self.relaxation_target!r}")
+        if self.normal_walls not in NORMAL_WALLS:
+            raise ValueError(f"Config.normal_walls must be one of {NORMAL_WALLS}, got {self.normal_walls!r}")
+        if self.hydrostatic_split and self.scheme != "2nd-1st":
+            raise ValueError("Config.hydrostatic_split needs a difference-form pressure gradient, "
+                             f"scheme '2nd-1st'; got scheme {self.scheme!r}")
         if self.free_surface_frame not in SURFACE_FRAMES:
             raise ValueError(f"Config.free_surface_frame must be one of {SURFACE_FRAMES}, "
                              f"got {self.free_surface_frame!r}")

@@ -8,7 +8,8 @@ One step (paper §2-4, corrected as in METHOD.md):
   4. predictor v* = v + dt (nu c_trans . D^ v + g)                       (eqs. 8, 19)
   5. PPE with relaxation (eq. 11, corrected sign), walls extrapolated     (jaxsph.pressure);
      negative pressures clamped to 0 (``Config.clamp_pressure``)
-  6. corrector v = v* - dt/rho0 J grad^ p (1st-order model or Monaghan eq. 22)   (eq. 10)
+  6. corrector v = v* - dt/rho0 J grad^ p (1st-order model or Monaghan eq. 22)   (eq. 10);
+     optionally on p + rho0 g y with the hydrostatic gradient added exactly (Config.hydrostatic_split)
   7. XSPH on free-surface particles, dynamic stabilizer
   8. advection d xi/dt = u, d zeta/dt = v - h' u
   9. optimized particle shifting in (xi, zeta) with a Taylor correction of the velocity
@@ -150,7 +151,11 @@ def make_step(config: Config):
 
         p_surf = None
         if config.surface_offset:
-            p_surf = pressure.surface_pressure(pr, hp, free, rho0=rho0, gravity=params.gravity, d0=d0, h=h,
+            pr_n = pr  # normal_walls "below": wall ghosts above the particle left out of its normal
+            if config.normal_walls == "below":
+                dry = ~fluid[pr.idx] & (y_phys[pr.idx] > y_phys[:, None])
+                pr_n = pr._replace(vol=jnp.where(dry, 0.0, pr.vol))
+            p_surf = pressure.surface_pressure(pr_n, hp, free, rho0=rho0, gravity=params.gravity, d0=d0, h=h,
                                                depth=config.surface_depth, ratio=rho / rho0_ref,
                                                beta=config.free_surface_beta)
         target = relaxation_target(config, s.rho_target, rho, rho0_ref)
@@ -165,10 +170,14 @@ def make_step(config: Config):
 
         # corrector (eq. 10 with J, METHOD.md §4.3)
         if config.scheme == "2nd-1st":
-            gp = grad1(p_new)
+            # hydrostatic_split: grad p = grad (p + rho0 g y) - rho0 g e_y, the bracket by the stencil
+            p_h = -rho0 * params.gravity * y_phys if config.hydrostatic_split else 0.0
+            gp = grad1(p_new - p_h)
         else:
             gp = op.monaghan_pressure_gradient(pr, p_new, jnp.full(n, rho0, dtype), rho0 * vol)
         gp = co.physical_gradient(gp, hp) if config.transform else gp
+        if config.hydrostatic_split:
+            gp = gp.at[:, 1].add(-rho0 * params.gravity)
         u1 = jnp.where(fluid, us - dt / rho0 * gp[:, 0], 0.0)
         v1 = jnp.where(fluid, vs - dt / rho0 * gp[:, 1], 0.0)
 

@@ -221,3 +221,31 @@ def test_initial_relaxation_target_and_physical_surface_frame_under_a_steep_bed(
     assert out["lattice"][0] > 10 and out["initial"][0] < 1.0 and out["physical"][0] < 0.2, out
     assert out["initial"][1] > 5 and out["physical"][1] == 0, out
     assert out["lattice"][2] == out["physical"][2] == top.sum(), out
+
+
+def test_hydrostatic_split_and_normal_walls_keep_a_steep_bed_tank_still():
+    """R = 10 cm, d0 = 2.5 cm, 50 steps from rest with the still-tank options (initial target,
+    walls' v* with gravity, physical surface frame, unclamped wall ghosts, no shifting). The
+    first-order gradient of the hydrostatic field, quadratic in the frame where h'' != 0, is
+    wrong on the one-sided surface rows (h' times it drives the top row along x), and the wall
+    ghosts above the water tilt the corner particles' normals (their Dirichlet values 0.4 low).
+    Measured rms speed: 0.27 cm/s with neither fix, 0.032 with both (0.12 / 0.26 with one)."""
+    sc = scenes.hydrostatic(rsin=10.0, d0=2.5)
+    nbrs0 = solver.search_for(sc.config).allocate(sc.state.xi, sc.state.zeta)
+    fluid = np.asarray(sc.state.kind) == 0
+    still = dict(relaxation_target="initial", wall_vstar="gravity", free_surface_frame="physical",
+                 clamp_wall_pressure=False, shifting=False)
+    vrms = {}
+    for name, kw in {"neither": {}, "both": dict(hydrostatic_split=True, normal_walls="below")}.items():
+        step = jax.jit(solver.make_step(dataclasses.replace(sc.config, **still, **kw)))
+        carry = (sc.state, nbrs0)
+        for _ in range(50):
+            carry, _ = step(carry, sc.params)
+        s = carry[0]
+        assert int(s.status) == 0
+        vrms[name] = float(np.sqrt(np.mean((np.asarray(s.u) ** 2 + np.asarray(s.v) ** 2)[fluid])))
+    assert vrms["both"] < 0.06 and vrms["neither"] > 0.15, vrms
+    with pytest.raises(ValueError, match="hydrostatic_split"):
+        dataclasses.replace(sc.config, scheme="0th-0th", hydrostatic_split=True)
+    with pytest.raises(ValueError, match="normal_walls"):
+        dataclasses.replace(sc.config, normal_walls="above")
