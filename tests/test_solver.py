@@ -233,8 +233,7 @@ def test_hydrostatic_split_and_normal_walls_keep_a_steep_bed_tank_still():
     sc = scenes.hydrostatic(rsin=10.0, d0=2.5)
     nbrs0 = solver.search_for(sc.config).allocate(sc.state.xi, sc.state.zeta)
     fluid = np.asarray(sc.state.kind) == 0
-    still = dict(relaxation_target="initial", wall_vstar="gravity", free_surface_frame="physical",
-                 clamp_wall_pressure=False, shifting=False)
+    still = {k: v for k, v in jaxsph.STILL_WATER.items() if k not in ("hydrostatic_split", "normal_walls")}
     vrms = {}
     for name, kw in {"neither": {}, "both": dict(hydrostatic_split=True, normal_walls="below")}.items():
         step = jax.jit(solver.make_step(dataclasses.replace(sc.config, **still, **kw)))
