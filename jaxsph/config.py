@@ -89,6 +89,10 @@ class Config:
     normal_walls: the wall ghosts the free-surface normal counts, "all" (default) or "below"
     (the ghosts above the particle left out: above the water line they tilt a corner particle's
     normal, and its Dirichlet value n_y rho0 g d0 / 2 falls 0.4 rho0 g d0 low at R = 10 cm).
+    surface_cone: a particle with a fluid neighbor within 1.5 d0 in the 45-degree cone around its
+    physical outward normal is not flagged (``pressure.covered``, the scan of Marrone et al.
+    2010): under beds steeper than |h'| ~ 2 the kernel ratio flags second and third rows even in
+    the physical frame.
     The options below (surface_depth, clamp_wall_pressure, wall_vstar) each remove a local
     error measured in the first steps of a still tank; none improved the whole runs, so the
     defaults keep the validated behaviour.
@@ -158,6 +162,7 @@ class Config:
     free_surface_frame: str = "computational"
     hydrostatic_split: bool = False
     normal_walls: str = "all"
+    surface_cone: bool = False
     clamp_pressure: bool = True
     clamp_wall_pressure: bool = True
     ppe_solver: str = "bicgstab"

@@ -112,6 +112,23 @@ def physical_ratio(pr: Pairs, hp, ratio, h):
     return jnp.where(ratio > 0.5, jnp.maximum(ratio, raised), ratio)
 
 
+def covered(pr: Pairs, hp, fluid, y_phys, d0, cone=0.7071):
+    """(N,) bool: a fluid neighbor lies in the cone around the particle's physical outward normal
+    (half-angle arccos(cone), 45 degrees by default) within 1.5 d0 (Marrone et al. 2010's scan,
+    physical distances: dx_ij = dxi_ij, dy_ij = y_j - y_i). Such a particle is not at the surface,
+    whatever its kernel ratio: under a bed steeper than h' ~ 2 the frame's support is a staircase
+    of columns offset by h' d0, and ``physical_ratio`` still flags second and third rows."""
+    mx, mz = missing_support(pr)
+    nx, ny = mx - hp * mz, mz
+    nn = kernels.safe_hypot(nx, ny)
+    nx, ny = nx / jnp.where(nn > 0, nn, 1.0), ny / jnp.where(nn > 0, nn, 1.0)
+    dy = y_phys[pr.idx] - y_phys[:, None]
+    r = kernels.safe_hypot(pr.dx, dy)
+    ahead = pr.dx * nx[:, None] + dy * ny[:, None]
+    hit = pr.mask & fluid[pr.idx] & (r < 1.5 * d0) & (ahead > cone * r)
+    return jnp.any(hit, 1) & (nn > 0)
+
+
 def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0, h, depth="half_spacing", ratio=None,
                      beta=None):
     """p_s = rho0 g max(n_y, 0) delta where ``free_surface`` (N,) is set (0 elsewhere).

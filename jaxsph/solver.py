@@ -134,6 +134,8 @@ def make_step(config: Config):
         ratio = rho / rho0_ref  # the free-surface flag's measure (Config.free_surface_frame)
         if config.transform and config.free_surface_frame == "physical":
             ratio = pressure.physical_ratio(pr, hp, ratio, h)
+        if config.surface_cone:  # a particle with fluid ahead of its normal is not at the surface
+            ratio = jnp.where(pressure.covered(pr, hp, fluid, y_phys, d0), jnp.maximum(ratio, 1.0), ratio)
         free = fluid & (ratio < config.free_surface_beta)
         interior = None  # blended free surface: the weight s of the PPE row (Config.free_surface_width)
         if config.free_surface_width > 0:

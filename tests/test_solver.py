@@ -248,3 +248,24 @@ def test_hydrostatic_split_and_normal_walls_keep_a_steep_bed_tank_still():
         dataclasses.replace(sc.config, scheme="0th-0th", hydrostatic_split=True)
     with pytest.raises(ValueError, match="normal_walls"):
         dataclasses.replace(sc.config, normal_walls="above")
+
+
+def test_surface_cone_keeps_second_rows_unflagged_under_a_very_steep_bed():
+    """R = 20 cm (|h'| up to 2.5), d0 = 2.5 cm, one step with STILL_WATER: the frame's support is a
+    staircase of columns offset by 2.5 d0, and the physical ratio alone still flags 10 particles
+    below the top row (the run then breaks up by 0.2 s); with the cone scan (a fluid neighbor
+    ahead of the normal unflags) none, and the top row keeps its flags but one."""
+    d0 = 2.5
+    sc = scenes.hydrostatic(rsin=20.0, d0=d0, **jaxsph.STILL_WATER)
+    nbrs = solver.search_for(sc.config).allocate(sc.state.xi, sc.state.zeta)
+    fluid = np.asarray(sc.state.kind) == 0
+    y = np.asarray(co.to_physical(sc.state.xi, sc.state.zeta, sc.params.bathymetry)[1])
+    top = fluid & (y > 50.0 - d0)
+    out = {}
+    for cone in (False, True):
+        config = dataclasses.replace(sc.config, surface_cone=cone)
+        (s1, _), _ = jax.jit(lambda c, p: solver.make_step(config)(c, p))((sc.state, nbrs), sc.params)
+        flagged = np.asarray(s1.free_surface)
+        out[cone] = (int((flagged & ~top).sum()), int((flagged & top).sum()))
+    assert out[False][0] >= 5 and out[True][0] == 0, out
+    assert out[True][1] >= top.sum() - 2, (out, top.sum())
