@@ -49,11 +49,13 @@ def _positive(name, v):
         raise ValueError(f"Config.{name} must be > 0, got {v!r}")
 
 # Still water (a tank at rest, gentle waves): the options that keep a still tank still, each a
-# local error of the first steps removed (benchmarks/README.md "The still tank's surface"), and
+# local error of the first steps removed (benchmarks/README.md "The still tank's surface"; the
+# cone scan for beds steeper than |h'| ~ 2), and
 # no shifting, which amplifies any disturbance of a still surface. Not the defaults: the dam
 # breaks were validated without them and need shifting. scenes.hydrostatic(..., **STILL_WATER).
 STILL_WATER = dict(relaxation_target="initial", wall_vstar="gravity", free_surface_frame="physical",
-                   clamp_wall_pressure=False, hydrostatic_split=True, normal_walls="below", shifting=False)
+                   clamp_wall_pressure=False, hydrostatic_split=True, normal_walls="below", surface_cone=True,
+                   shifting=False)
 
 
 @dataclasses.dataclass(frozen=True)

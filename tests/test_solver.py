@@ -233,7 +233,7 @@ def test_hydrostatic_split_and_normal_walls_keep_a_steep_bed_tank_still():
     sc = scenes.hydrostatic(rsin=10.0, d0=2.5)
     nbrs0 = solver.search_for(sc.config).allocate(sc.state.xi, sc.state.zeta)
     fluid = np.asarray(sc.state.kind) == 0
-    still = {k: v for k, v in jaxsph.STILL_WATER.items() if k not in ("hydrostatic_split", "normal_walls")}
+    still = {k: v for k, v in jaxsph.STILL_WATER.items() if k not in ("hydrostatic_split", "normal_walls", "surface_cone")}
     vrms = {}
     for name, kw in {"neither": {}, "both": dict(hydrostatic_split=True, normal_walls="below")}.items():
         step = jax.jit(solver.make_step(dataclasses.replace(sc.config, **still, **kw)))
@@ -254,7 +254,7 @@ def test_surface_cone_keeps_second_rows_unflagged_under_a_very_steep_bed():
     """R = 20 cm (|h'| up to 2.5), d0 = 2.5 cm, one step with STILL_WATER: the frame's support is a
     staircase of columns offset by 2.5 d0, and the physical ratio alone still flags 10 particles
     below the top row (the run then breaks up by 0.2 s); with the cone scan (a fluid neighbor
-    ahead of the normal unflags) none, and the top row keeps its flags but one."""
+    ahead of the normal unflags) none, and the top row keeps its flags (measured: all 20)."""
     d0 = 2.5
     sc = scenes.hydrostatic(rsin=20.0, d0=d0, **jaxsph.STILL_WATER)
     nbrs = solver.search_for(sc.config).allocate(sc.state.xi, sc.state.zeta)
@@ -268,4 +268,4 @@ def test_surface_cone_keeps_second_rows_unflagged_under_a_very_steep_bed():
         flagged = np.asarray(s1.free_surface)
         out[cone] = (int((flagged & ~top).sum()), int((flagged & top).sum()))
     assert out[False][0] >= 5 and out[True][0] == 0, out
-    assert out[True][1] >= top.sum() - 2, (out, top.sum())
+    assert out[True][1] == top.sum(), (out, top.sum())
