@@ -171,3 +171,17 @@ def test_capacity_request_beyond_the_cell_list_grows_the_cells():
     assert again.idx.shape == nb.idx.shape
     capped = driver.with_capacity(search, scene.state, search.allocate(scene.state.xi, scene.state.zeta), 3 * width)
     assert capped.idx.shape[1] == width and search.update(scene.state.xi, moved, capped).idx.shape[1] == width
+
+
+def test_resume_keeps_each_particles_relaxation_target(tmp_path):
+    """relaxation_target="initial": the target is state (each particle's first-step density), so a
+    resumed run must read it back from the snapshot; resumed = uninterrupted, bit for bit."""
+    args = dict(ARGS, relaxation_target="initial")
+    full = jaxsph.run(scenes.hydrostatic(**args), T_END, tmp_path / "full.h5", chunk=CHUNK, progress=False)
+    part = tmp_path / "part.h5"
+    jaxsph.run(scenes.hydrostatic(**args), 0.04, part, chunk=CHUNK, progress=False)
+    snap = io.read_snapshot(part)
+    assert snap["step"] == 80 and np.all(snap["rho_target"] > 0)
+    resumed = jaxsph.run(scenes.hydrostatic(**args), T_END, part, chunk=CHUNK, progress=False, resume=True)
+    for k in ("xi", "zeta", "u", "v", "p", "rho_target"):
+        np.testing.assert_array_equal(np.asarray(getattr(resumed, k)), np.asarray(getattr(full, k)))
