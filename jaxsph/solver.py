@@ -172,14 +172,14 @@ def make_step(config: Config):
 
         # corrector (eq. 10 with J, METHOD.md §4.3)
         if config.scheme == "2nd-1st":
-            # hydrostatic_split: grad p = grad (p + rho0 g y) - rho0 g e_y, the bracket by the stencil
-            p_h = -rho0 * params.gravity * y_phys if config.hydrostatic_split else 0.0
-            gp = grad1(p_new - p_h)
+            gp = grad1(p_new)
         else:
             gp = op.monaghan_pressure_gradient(pr, p_new, jnp.full(n, rho0, dtype), rho0 * vol)
         gp = co.physical_gradient(gp, hp) if config.transform else gp
-        if config.hydrostatic_split:
-            gp = gp.at[:, 1].add(-rho0 * params.gravity)
+        if config.hydrostatic_split:  # grad (p + rho0 g y) - rho0 g e_y, where the stencil is exact for linear fields
+            gs = grad1(p_new + rho0 * params.gravity * y_phys)
+            gs = (co.physical_gradient(gs, hp) if config.transform else gs).at[:, 1].add(-rho0 * params.gravity)
+            gp = jnp.where(corr.ok[:, None], gs, gp)
         u1 = jnp.where(fluid, us - dt / rho0 * gp[:, 0], 0.0)
         v1 = jnp.where(fluid, vs - dt / rho0 * gp[:, 1], 0.0)
 
