@@ -88,6 +88,8 @@ class Config:
     gradient). An identity of the continuum; discretely, the hydrostatic field is quadratic in
     the computational frame where h'' != 0, and the first-order gradient is wrong on it at rows
     whose support is one-sided (the free surface), an error h' turns into a horizontal force.
+    Applied only where the first-order correction is accepted (the guard's plain gradient is not
+    exact for the linear part: split there, a dam-break spray particle was shot out of the box).
     normal_walls: the wall ghosts the free-surface normal counts, "all" (default) or "below"
     (the ghosts above the particle left out: above the water line they tilt a corner particle's
     normal, and its Dirichlet value n_y rho0 g d0 / 2 falls 0.4 rho0 g d0 low at R = 10 cm).
