@@ -174,6 +174,22 @@ def test_frozen_ds_gradient_drops_only_the_stabilizer_term():
     np.testing.assert_allclose(np.asarray(t_frozen), np.asarray(t_off), rtol=0, atol=1e-12)
 
 
+def steps_from_rest(scene, nbrs, n=1, **overrides):
+    """The state after n jit-compiled steps from the scene's initial state, Config overrides applied."""
+    step = jax.jit(solver.make_step(dataclasses.replace(scene.config, **overrides)))
+    carry = (scene.state, nbrs)
+    for _ in range(n):
+        carry, _ = step(carry, scene.params)
+    return carry[0]
+
+
+def top_row(scene, d0):
+    """(fluid, y, top): fluid mask, physical y and the top fluid row of a still tank 50 cm deep, (N,)."""
+    fluid = np.asarray(scene.state.kind) == 0
+    y = np.asarray(co.to_physical(scene.state.xi, scene.state.zeta, scene.params.bathymetry)[1])
+    return fluid, y, fluid & (y > 50.0 - d0)
+
+
 def test_wall_options_on_a_still_tank():
     """A flat still tank, one step from rest. wall_vstar="gravity" (the walls' v* = -g dt) leaves
     the bulk pressure near hydrostatic (measured 5.4 % L2, the offset the relaxation term makes on
@@ -186,8 +202,7 @@ def test_wall_options_on_a_still_tank():
     deep = fluid & (np.asarray(sc.state.zeta) < 10.0)
     out = {}
     for name, kw in {"zero": {}, "gravity": dict(wall_vstar="gravity", clamp_wall_pressure=False)}.items():
-        config = dataclasses.replace(sc.config, **kw)
-        (s1, _), _ = jax.jit(lambda c, p: solver.make_step(config)(c, p))((sc.state, nbrs), sc.params)
+        s1 = steps_from_rest(sc, nbrs, **kw)
         p1, y = np.asarray(s1.p), np.asarray(s1.zeta)
         exact = 980.0 * (20.0 - y)
         out[name] = (np.linalg.norm((p1 - exact)[deep]) / np.linalg.norm(exact[deep]), p1[wall & (y > 20.0)].min())
@@ -205,14 +220,11 @@ def test_initial_relaxation_target_and_physical_surface_frame_under_a_steep_bed(
     d0 = 2.5
     sc = scenes.hydrostatic(rsin=10.0, d0=d0)
     nbrs = solver.search_for(sc.config).allocate(sc.state.xi, sc.state.zeta)
-    fluid = np.asarray(sc.state.kind) == 0
-    y = np.asarray(co.to_physical(sc.state.xi, sc.state.zeta, sc.params.bathymetry)[1])
-    top = fluid & (y > 50.0 - d0)
+    fluid, y, top = top_row(sc, d0)
     out = {}
     for name, kw in {"lattice": {}, "initial": dict(relaxation_target="initial"),
                      "physical": dict(relaxation_target="initial", free_surface_frame="physical")}.items():
-        config = dataclasses.replace(sc.config, wall_vstar="gravity", **kw)
-        (s1, _), _ = jax.jit(lambda c, p: solver.make_step(config)(c, p))((sc.state, nbrs), sc.params)
+        s1 = steps_from_rest(sc, nbrs, wall_vstar="gravity", **kw)
         err = (np.asarray(s1.p) - 980.0 * (50.0 - y))[fluid] / (980.0 * d0)
         flagged = np.asarray(s1.free_surface)
         out[name] = (float(np.sqrt(np.mean(err**2))), int((flagged & ~top).sum()), int((flagged & top).sum()))
@@ -236,11 +248,7 @@ def test_hydrostatic_split_and_normal_walls_keep_a_steep_bed_tank_still():
     still = {k: v for k, v in jaxsph.STILL_WATER.items() if k not in ("hydrostatic_split", "normal_walls", "surface_cone")}
     vrms = {}
     for name, kw in {"neither": {}, "both": dict(hydrostatic_split=True, normal_walls="below")}.items():
-        step = jax.jit(solver.make_step(dataclasses.replace(sc.config, **still, **kw)))
-        carry = (sc.state, nbrs0)
-        for _ in range(50):
-            carry, _ = step(carry, sc.params)
-        s = carry[0]
+        s = steps_from_rest(sc, nbrs0, 50, **still, **kw)
         assert int(s.status) == 0
         vrms[name] = float(np.sqrt(np.mean((np.asarray(s.u) ** 2 + np.asarray(s.v) ** 2)[fluid])))
     assert vrms["both"] < 0.06 and vrms["neither"] > 0.15, vrms
@@ -258,13 +266,10 @@ def test_surface_cone_keeps_second_rows_unflagged_under_a_very_steep_bed():
     d0 = 2.5
     sc = scenes.hydrostatic(rsin=20.0, d0=d0, **jaxsph.STILL_WATER)
     nbrs = solver.search_for(sc.config).allocate(sc.state.xi, sc.state.zeta)
-    fluid = np.asarray(sc.state.kind) == 0
-    y = np.asarray(co.to_physical(sc.state.xi, sc.state.zeta, sc.params.bathymetry)[1])
-    top = fluid & (y > 50.0 - d0)
+    top = top_row(sc, d0)[2]
     out = {}
     for cone in (False, True):
-        config = dataclasses.replace(sc.config, surface_cone=cone)
-        (s1, _), _ = jax.jit(lambda c, p: solver.make_step(config)(c, p))((sc.state, nbrs), sc.params)
+        s1 = steps_from_rest(sc, nbrs, surface_cone=cone)
         flagged = np.asarray(s1.free_surface)
         out[cone] = (int((flagged & ~top).sum()), int((flagged & top).sum()))
     assert out[False][0] >= 5 and out[True][0] == 0, out
