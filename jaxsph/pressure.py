@@ -39,7 +39,7 @@ import numpy as np
 from . import kernels, krylov
 from .config import SURFACE_DEPTHS
 from . import multigrid as mg
-from .operators import Pairs, Stencil, missing_support
+from .operators import Pairs, Stencil
 
 
 class PPE(NamedTuple):
@@ -93,8 +93,9 @@ def kernel_depth(ratio, h):
     return h * jnp.interp(ratio, jnp.asarray(f, ratio.dtype), jnp.asarray(q, ratio.dtype))
 
 
-def physical_ratio(pr: Pairs, hp, ratio, h):
-    """The kernel density ratio (N,) a particle would have at its physical distance from the surface.
+def physical_ratio(m, hp, ratio, h):
+    """The kernel density ratio (N,) a particle would have at its physical distance from the surface;
+    m = (m_xi, m_zeta) the missing support (``operators.missing_support``), (N,) x 2 [1/length].
 
     The computational frame is sheared where h' != 0: a straight surface tilts there and a
     particle sits at d_c = h F^-1(ratio) from it in the frame (``kernel_depth``), but at
@@ -103,7 +104,7 @@ def physical_ratio(pr: Pairs, hp, ratio, h):
     max(ratio, F(d_p / h)): only raised, so a particle whose cut support the shear explains is not
     flagged (the paper's tank, R = 10 cm, d0 = 1.25 cm: second-row ratios 0.92-1.0, physically
     0.97-1.0), while a poorly defined normal (|m| small: ratio near 1) cannot flag anything."""
-    mx, mz = missing_support(pr)
+    mx, mz = m
     floor2 = (SURFACE_NORMAL_FLOOR / h) ** 2
     scale = jnp.sqrt((mx**2 + mz**2 + floor2) / ((mx - hp * mz) ** 2 + mz**2 + floor2))  # 1 / |J^-T n_c|
     d_c = kernel_depth(jnp.clip(ratio, 0.5, 1.0), h)
@@ -112,13 +113,14 @@ def physical_ratio(pr: Pairs, hp, ratio, h):
     return jnp.where(ratio > 0.5, jnp.maximum(ratio, raised), ratio)
 
 
-def covered(pr: Pairs, hp, fluid, y_phys, d0, cone=0.7071):
-    """(N,) bool: a fluid neighbor lies in the cone around the particle's physical outward normal
+def covered(pr: Pairs, m, hp, fluid, y_phys, d0, cone=0.7071):
+    """(N,) bool: a fluid neighbor of ``pr`` lies in the cone around the particle's physical outward
+    normal (from the missing support m, (N,) x 2, J applied)
     (half-angle arccos(cone), 45 degrees by default) within 1.5 d0 (Marrone et al. 2010's scan,
     physical distances: dx_ij = dxi_ij, dy_ij = y_j - y_i). Such a particle is not at the surface,
     whatever its kernel ratio: under a bed steeper than h' ~ 2 the frame's support is a staircase
     of columns offset by h' d0, and ``physical_ratio`` still flags second and third rows."""
-    mx, mz = missing_support(pr)
+    mx, mz = m
     nx, ny = mx - hp * mz, mz
     nn = kernels.safe_hypot(nx, ny)
     nx, ny = nx / jnp.where(nn > 0, nn, 1.0), ny / jnp.where(nn > 0, nn, 1.0)
@@ -129,11 +131,12 @@ def covered(pr: Pairs, hp, fluid, y_phys, d0, cone=0.7071):
     return jnp.any(hit, 1) & (nn > 0)
 
 
-def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0, h, depth="half_spacing", ratio=None,
+def surface_pressure(m, hp, free_surface, *, rho0, gravity, d0, h, depth="half_spacing", ratio=None,
                      beta=None):
     """p_s = rho0 g max(n_y, 0) delta where ``free_surface`` (N,) is set (0 elsewhere).
 
-    n: the physical outward normal from m = -sum_j V_j grad_w_ij (J applied), normalized with a
+    n: the physical outward normal from the missing support m = -sum_j V_j grad_w_ij ((N,) x 2,
+    ``operators.missing_support``; J applied), normalized with a
     floor, n = m / sqrt(|m|^2 + (0.1 / h)^2). At a flat lattice surface |m| h = 0.56, so n_y =
     0.984 there (p_s 1.6 % below rho0 g d0 / 2); where m vanishes (a flagged particle supported
     on all sides) the offset goes smoothly to 0. The plain normalization m / |m| has a derivative
@@ -153,7 +156,7 @@ def surface_pressure(pr: Pairs, hp, free_surface, *, rho0, gravity, d0, h, depth
     """
     if depth not in SURFACE_DEPTHS:
         raise ValueError(f"surface_pressure: depth must be one of {SURFACE_DEPTHS}, got {depth!r}")
-    mx, mz = missing_support(pr)
+    mx, mz = m
     mx_phys, my_phys = mx - hp * mz, mz
     floor2 = (SURFACE_NORMAL_FLOOR / h) ** 2
     n_y = my_phys / jnp.sqrt(mx_phys**2 + my_phys**2 + floor2)

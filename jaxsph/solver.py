@@ -131,15 +131,16 @@ def make_step(config: Config):
             dt = jnp.asarray(params.dt, dtype)
 
         rho = rho0 * op.density(pr, vol, h)
-        pr_n = pr  # the pairs surface normals see (normal_walls "below": no wall ghosts above)
+        m_all = op.missing_support(pr)  # the outward vector the kernel deficit of rho points along
+        m_n = m_all  # the one surface normals use (normal_walls "below": no wall ghosts above)
         if config.normal_walls == "below":
             dry = ~fluid[pr.idx] & (y_phys[pr.idx] > y_phys[:, None])
-            pr_n = pr._replace(vol=jnp.where(dry, 0.0, pr.vol))
+            m_n = op.missing_support(pr._replace(vol=jnp.where(dry, 0.0, pr.vol)))
         ratio = rho / rho0_ref  # the free-surface flag's measure (Config.free_surface_frame)
         if config.transform and config.free_surface_frame == "physical":
-            ratio = pressure.physical_ratio(pr, hp, ratio, h)
+            ratio = pressure.physical_ratio(m_all, hp, ratio, h)
         if config.surface_cone:  # a particle with fluid ahead of its normal is not at the surface
-            ratio = jnp.where(pressure.covered(pr_n, hp, fluid, y_phys, d0), jnp.maximum(ratio, 1.0), ratio)
+            ratio = jnp.where(pressure.covered(pr, m_n, hp, fluid, y_phys, d0), jnp.maximum(ratio, 1.0), ratio)
         free = fluid & (ratio < config.free_surface_beta)
         interior = None  # blended free surface: the weight s of the PPE row (Config.free_surface_width)
         if config.free_surface_width > 0:
@@ -157,7 +158,7 @@ def make_step(config: Config):
 
         p_surf = None
         if config.surface_offset:
-            p_surf = pressure.surface_pressure(pr_n, hp, free, rho0=rho0, gravity=params.gravity, d0=d0, h=h,
+            p_surf = pressure.surface_pressure(m_n, hp, free, rho0=rho0, gravity=params.gravity, d0=d0, h=h,
                                                depth=config.surface_depth, ratio=rho / rho0_ref,
                                                beta=config.free_surface_beta)
         target = relaxation_target(config, s.rho_target, rho, rho0_ref)

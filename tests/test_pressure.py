@@ -14,7 +14,7 @@ def _surface(xi, zeta, free, config, hp=None, depth="half_spacing", d0=D0):
     nbrs = solver.search_for(config).allocate(xi, zeta)
     pr = op.pairs(xi, zeta, jnp.full(xi.shape, d0 * d0), nbrs.idx, jnp.asarray(config.h))
     ratio = op.density(pr, jnp.full(xi.shape, d0 * d0), config.h) / solver.reference_density(config)
-    return pressure.surface_pressure(pr, jnp.zeros_like(xi) if hp is None else hp, free, rho0=1.0, gravity=980.0,
+    return pressure.surface_pressure(op.missing_support(pr), jnp.zeros_like(xi) if hp is None else hp, free, rho0=1.0, gravity=980.0,
                                      d0=d0, h=config.h, depth=depth, ratio=ratio, beta=config.free_surface_beta), ratio
 
 
