@@ -8,10 +8,14 @@ resolutions, the fixed (paper's) time step and the adaptive one, for two cases:
 
   python benchmarks/speed_accuracy.py run --case hydrostatic [--d0 2.5 1.6667 1] [--dt-modes fixed adaptive]
   python benchmarks/speed_accuracy.py run --case cadam [--d0 0.15 0.1 0.075] [--schemes 2nd-1st]
+  python benchmarks/speed_accuracy.py run --case hydrostatic --formulations still_water   # jaxsph.STILL_WATER
   python benchmarks/speed_accuracy.py chart      # speed_accuracy.json + speed_accuracy_<case>.png
 
 "adaptive" is Config.adaptive_dt (Courant 0.2 on the fastest fluid particle, viscous and force
-limits) with its upper bound ``--adaptive-factor`` (default 4) times the fixed step. Every point
+limits) with its upper bound ``--adaptive-factor`` (default 4) times the fixed step.
+``--formulations`` picks the Config options each point runs with: "default", or "still_water"
+(``jaxsph.STILL_WATER``; for 0th-0th without the hydrostatic split, which its Monaghan gradient
+cannot take). Every point
 is resumable (HDF5 in --work) and writes its JSON under results/speed_accuracy/ as soon as it
 ends, so several processes may share the grid (give them disjoint --d0/--schemes lists). The
 CADAM points share their work folder with benchmarks/cadam.py, so the fixed-dt ones are the
@@ -29,6 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import cadam  # noqa: E402
 import hydrostatic  # noqa: E402
 from common import RESULTS, machine, write  # noqa: E402
+import jaxsph  # noqa: E402
 from jaxsph import io, scenes  # noqa: E402
 
 POINTS = RESULTS / "speed_accuracy"
@@ -37,22 +42,35 @@ CASES = {  # case: (default resolutions, t_end, error label)
     "cadam": ((0.15, 0.1, 0.075), 40.0, "gauge RMSE / H0, mean of G4, G10, G13, G20, 40 s"),
 }
 RSIN = 6.0
+COLOURS = {("2nd-1st", "default"): "C0", ("0th-0th", "default"): "C3",
+           ("2nd-1st", "still_water"): "C2", ("0th-0th", "still_water"): "C1"}
 
 
-def extra_for(case, mode, d0, factor) -> dict:
-    if mode == "fixed":
+def formulation_options(name, scheme) -> dict:
+    """The Config options of a formulation: "default" (none) or "still_water" (jaxsph.STILL_WATER,
+    less the hydrostatic split for 0th-0th)."""
+    if name == "default":
         return {}
+    if name != "still_water":
+        raise ValueError(f"formulation must be 'default' or 'still_water', got {name!r}")
+    return {k: v for k, v in jaxsph.STILL_WATER.items() if scheme == "2nd-1st" or k != "hydrostatic_split"}
+
+
+def extra_for(case, mode, d0, factor, scheme="2nd-1st", formulation="default") -> dict:
+    out = formulation_options(formulation, scheme)
+    if mode == "fixed":
+        return out
     make = scenes.hydrostatic if case == "hydrostatic" else scenes.cadam_bump
-    return {"adaptive_dt": True, "dt": factor * make(d0=d0).params.dt}
+    return {**out, "adaptive_dt": True, "dt": factor * make(d0=d0).params.dt}
 
 
-def point_path(case, scheme, d0, mode) -> Path:
-    return POINTS / f"{case}_{scheme}_d{d0:.4g}_{mode}.json"
+def point_path(case, scheme, d0, mode, formulation="default") -> Path:
+    return POINTS / f"{case}_{scheme}_d{d0:.4g}_{mode}{'' if formulation == 'default' else '_' + formulation}.json"
 
 
-def run_point(case, scheme, d0, mode, args) -> dict:
+def run_point(case, scheme, d0, mode, args, formulation="default") -> dict:
     t_end = args.t_end or CASES[case][1]
-    extra = extra_for(case, mode, d0, args.adaptive_factor)
+    extra = extra_for(case, mode, d0, args.adaptive_factor, scheme, formulation)
     work = Path(args.work) / case
     work.mkdir(parents=True, exist_ok=True)
     if case == "hydrostatic":
@@ -69,7 +87,7 @@ def run_point(case, scheme, d0, mode, args) -> dict:
                      compile_s=meta.get("compile_s"), particles=meta["particles"])
         point["t_reached"] = float(io.read_snapshot(h5)["t"])
     d = io.read_diagnostics(h5)
-    point.update(case=case, scheme=scheme, d0=d0, dt_mode=mode, extra=extra, t_end=t_end,
+    point.update(case=case, scheme=scheme, d0=d0, dt_mode=mode, formulation=formulation, extra=extra, t_end=t_end,
                  steps=int(d["step"][-1]) if d["step"].size else 0,
                  ppe_iterations_mean=float(d["ppe_iterations"].mean()) if d["step"].size else None,
                  machine=machine(), command=" ".join(sys.argv))
@@ -81,13 +99,14 @@ def run(args):
     for d0 in args.d0 or CASES[args.case][0]:
         for mode in args.dt_modes:
             for scheme in args.schemes:
-                path = point_path(args.case, scheme, d0, mode)
-                if path.exists() and not args.redo:
-                    continue
-                p = run_point(args.case, scheme, d0, mode, args)
-                path.write_text(json.dumps(p, indent=2))
-                print(json.dumps({k: p[k] for k in ("case", "scheme", "d0", "dt_mode", "error", "wall_s", "steps",
-                                                    "stable")}), flush=True)
+                for formulation in args.formulations:
+                    path = point_path(args.case, scheme, d0, mode, formulation)
+                    if path.exists() and not args.redo:
+                        continue
+                    p = run_point(args.case, scheme, d0, mode, args, formulation)
+                    path.write_text(json.dumps(p, indent=2))
+                    print(json.dumps({k: p[k] for k in ("case", "scheme", "d0", "dt_mode", "formulation", "error",
+                                                        "wall_s", "steps", "stable")}), flush=True)
 
 
 def front(points):
@@ -112,15 +131,17 @@ def chart(args):
         best = front(points)
         fig, ax = plt.subplots(figsize=(8.4, 4.4))
         for p in points:
-            colour = "C0" if p["scheme"] == "2nd-1st" else "C3"
+            p.setdefault("formulation", "default")  # points run before formulations existed
+            colour = COLOURS[p["scheme"], p["formulation"]]
             marker = "o" if p["dt_mode"] == "fixed" else "s"
             ax.plot(p["wall_s"], p["error"], marker, color=colour, mfc=colour if p["stable"] else "none", ms=7)
             ax.annotate(f"{p['d0']:.3g}" + ("" if p["stable"] else " (stopped)"), (p["wall_s"], p["error"]),
                         textcoords="offset points", xytext=(5, 3), fontsize=7)
         f = sorted(best, key=lambda p: p["wall_s"])
         ax.plot([p["wall_s"] for p in f], [p["error"] for p in f], "k:", lw=1, label="front")
-        for scheme, colour in (("2nd-1st", "C0"), ("0th-0th", "C3")):
-            ax.plot([], [], "o", color=colour, label=scheme)
+        for (scheme, formulation), colour in COLOURS.items():
+            if any(p["scheme"] == scheme and p["formulation"] == formulation for p in points):
+                ax.plot([], [], "o", color=colour, label=scheme + ("" if formulation == "default" else f", {formulation}"))
         ax.plot([], [], "ko", mfc="none", label="fixed dt (o) / adaptive (s); open = stopped")
         ax.set(xscale="log", yscale="log", xlabel="wall time here [s] (2-core CPU, shared)", ylabel=label,
                title=f"{case}: accuracy against cost (labels: d0)")
@@ -129,9 +150,9 @@ def chart(args):
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.tight_layout()
         fig.savefig(RESULTS / f"speed_accuracy_{case}.png", dpi=120)
-        summary[case] = {"points": points, "front": [(p["scheme"], p["d0"], p["dt_mode"]) for p in f]}
-        for p in sorted(points, key=lambda p: (p["scheme"], p["dt_mode"], -p["d0"])):
-            print(case, p["scheme"], f"d0 {p['d0']:.3g}", p["dt_mode"], f"N {p['particles']}", f"steps {p['steps']}",
+        summary[case] = {"points": points, "front": [(p["scheme"], p["d0"], p["dt_mode"], p["formulation"]) for p in f]}
+        for p in sorted(points, key=lambda p: (p["formulation"], p["scheme"], p["dt_mode"], -p["d0"])):
+            print(case, p["scheme"], p["formulation"], f"d0 {p['d0']:.3g}", p["dt_mode"], f"N {p['particles']}", f"steps {p['steps']}",
                   f"wall {p['wall_s']:.0f} s", f"compile {p['compile_s'] or float('nan'):.0f} s",
                   f"error {p['error']:.4g}", "" if p["stable"] else "STOPPED", "FRONT" if p in best else "")
     print(write("speed_accuracy", summary, RESULTS))
@@ -146,6 +167,7 @@ def main():
     ap.add_argument("--schemes", nargs="+", default=["2nd-1st", "0th-0th"])
     ap.add_argument("--dt-modes", nargs="+", choices=("fixed", "adaptive"), default=["fixed", "adaptive"])
     ap.add_argument("--adaptive-factor", type=float, default=4.0)
+    ap.add_argument("--formulations", nargs="+", choices=("default", "still_water"), default=["default"])
     ap.add_argument("--t-end", type=float, default=None, help="override the case's end time [s] (smoke runs)")
     ap.add_argument("--redo", action="store_true", help="rerun points whose JSON exists")
     ap.add_argument("--results", type=Path, default=RESULTS, help="where JSON and PNG go")

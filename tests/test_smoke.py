@@ -103,14 +103,18 @@ def test_speed_accuracy_benchmark_smoke(tmp_path):
     run = lambda *a: subprocess.run([sys.executable, str(ROOT / "benchmarks" / "speed_accuracy.py"), *map(str, a)],
                                     capture_output=True, text=True, timeout=600)
     r = run("run", "--case", "hydrostatic", "--d0", "2.5", "--t-end", "0.005", "--schemes", "2nd-1st",
-            "--dt-modes", "adaptive", "--work", tmp_path / "runs", "--results", tmp_path)
+            "--dt-modes", "adaptive", "--formulations", "default", "still_water", "--work", tmp_path / "runs",
+            "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
-    point = json.loads((tmp_path / "speed_accuracy" / "hydrostatic_2nd-1st_d2.5_adaptive.json").read_text())
-    assert point["extra"]["adaptive_dt"] and point["steps"] > 0 and 0 < point["error"] < 0.1
+    points = {f: json.loads((tmp_path / "speed_accuracy" / f"hydrostatic_2nd-1st_d2.5_adaptive{f}.json").read_text())
+              for f in ("", "_still_water")}
+    for p in points.values():
+        assert p["extra"]["adaptive_dt"] and p["steps"] > 0 and 0 < p["error"] < 0.1
+    assert points["_still_water"]["extra"]["hydrostatic_split"] and "hydrostatic_split" not in points[""]["extra"]
     r = run("chart", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     summary = json.loads((tmp_path / "speed_accuracy.json").read_text())
-    assert summary["hydrostatic"]["front"] == [["2nd-1st", 2.5, "adaptive"]]
+    assert len(summary["hydrostatic"]["front"]) in (1, 2) and len(summary["hydrostatic"]["points"]) == 2
     assert (tmp_path / "speed_accuracy_hydrostatic.png").exists()
 
 
