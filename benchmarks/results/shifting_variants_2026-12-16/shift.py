@@ -4,8 +4,8 @@ import numpy as np, jax
 jax.config.update("jax_enable_x64", True)
 import jaxsph
 from jaxsph import scenes, solver, coordinates as co
-R = float(sys.argv[1]); d0 = float(sys.argv[2]); n = int(sys.argv[3])
-sc = scenes.hydrostatic(rsin=R, d0=d0, **{**jaxsph.STILL_WATER, "shifting": True})
+R = float(sys.argv[1]); d0 = float(sys.argv[2]); n = int(sys.argv[3]); import json; extra = json.loads(sys.argv[4]) if len(sys.argv) > 4 else {}
+sc = scenes.hydrostatic(rsin=R, d0=d0, **{**jaxsph.STILL_WATER, "shifting": True, **extra})
 cfg, prm, s = sc.config, sc.params, sc.state
 search = solver.search_for(cfg); nbrs = search.allocate(s.xi, s.zeta, extra_capacity=8)
 step = jax.jit(solver.make_step(cfg))
