@@ -52,7 +52,8 @@ def _positive(name, v):
 # local error of the first steps removed (benchmarks/README.md "The still tank's surface"; the
 # cone scan for beds steeper than |h'| ~ 2), and
 # no shifting, which amplifies any disturbance of a still surface. Not the defaults: the dam
-# breaks were validated without them and need shifting. scenes.hydrostatic(..., **STILL_WATER).
+# breaks need shifting, and with it kept the formulation options lose a particle through a wall
+# in the CADAM dam break within 1.5 s (d0 = 0.15 m). scenes.hydrostatic(..., **STILL_WATER).
 STILL_WATER = dict(relaxation_target="initial", wall_vstar="gravity", free_surface_frame="physical",
                    clamp_wall_pressure=False, hydrostatic_split=True, normal_walls="below", surface_cone=True,
                    shifting=False)
