@@ -139,6 +139,8 @@ VARIANTS = {  # name: (scene arguments); "model no more than a scene needs" pair
     "2nd-1st R=6 no stabilizers": dict(rsin=6.0, xsph=False, dynamic_stabilizer=False, shifting=False),
     "2nd-1st flat, transform compiled out": dict(rsin=0.0),
     "2nd-1st flat, transform computed": dict(rsin=0.0, transform=True),
+    "2nd-1st R=6 STILL_WATER": dict(rsin=6.0, **jaxsph.STILL_WATER),
+    "2nd-1st R=6 STILL_WATER, adaptive dt (no cap)": dict(rsin=6.0, adaptive_dt=True, dt=1.0, **jaxsph.STILL_WATER),
 }
 
 
@@ -168,6 +170,11 @@ def perf(args):
 
     rows = []
     variants = [(k, v, "float64") for k, v in VARIANTS.items()] + [("2nd-1st R=6", VARIANTS["2nd-1st R=6"], "float32")]
+    if args.variants:
+        unknown = set(args.variants) - set(VARIANTS)
+        if unknown:
+            raise SystemExit(f"--variants: unknown {sorted(unknown)}; known: {sorted(VARIANTS)}")
+        variants = [v for v in variants if v[0] in args.variants]
     for name, kw, dtype in variants:
         scene = scenes.hydrostatic(d0=args.d0, dtype=dtype, **kw)
         search = solver.search_for(scene.config)
@@ -200,7 +207,7 @@ def perf(args):
                                        rest=1e3 * (wall - t_reuse - t_setup - t_ppe)),
                          peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024))
         print(rows[-1], flush=True)
-    write(f"hydrostatic_perf_d{args.d0:g}", {"rows": rows, "steps": args.steps,
+    write(f"hydrostatic_perf_d{args.d0:g}" + (f"_{args.tag}" if args.tag else ""), {"rows": rows, "steps": args.steps,
                                              "note": "split: separately timed pieces of one step; rest = step - the others"}, RESULTS)
 
 
@@ -213,6 +220,8 @@ def main():
     ap.add_argument("--rsin", type=float, nargs="+", default=None)
     ap.add_argument("--schemes", nargs="+", default=["2nd-1st", "0th-0th"])
     ap.add_argument("--steps", type=int, default=50)
+    ap.add_argument("--variants", nargs="+", default=None, help="perf: only these VARIANTS (float64 and float32)")
+    ap.add_argument("--tag", default="", help="perf: suffix of the results file (hydrostatic_perf_d<d0>_<tag>.json)")
     ap.add_argument("--work", default="/tmp/jaxsph_hydrostatic_runs")
     ap.add_argument("--extra", default="", help="JSON of extra scene parameters")
     ap.add_argument("--results", type=Path, default=RESULTS, help="where JSON and PNG go")
