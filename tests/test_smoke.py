@@ -45,6 +45,11 @@ def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
     rows = json.loads((tmp_path / "hydrostatic_sweep_d2.5_t0.005.json").read_text())["rows"]
     assert rows[0]["steps"] == 10 and rows[0]["stable"]
     assert (tmp_path / "hydrostatic_sweep_d2.5_t0.005_stability.png").exists()
+    r = run(ROOT / "benchmarks" / "hydrostatic.py", "perf", "--d0", "2.5", "--steps", "2", "--variants",
+            "2nd-1st R=6 STILL_WATER", "--tag", "smoke", "--results", tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    (row,) = json.loads((tmp_path / "hydrostatic_perf_d2.5_smoke.json").read_text())["rows"]
+    assert row["variant"] == "2nd-1st R=6 STILL_WATER" and row["ms_per_step"] > 0 and row["split_ms"]["ppe"] > 0
     r = run(ROOT / "benchmarks" / "ppe.py", "--d0", "2.5", "--warmup", "2", "--methods", "bicgstab",
             "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
