@@ -29,6 +29,7 @@ is checked against central finite differences.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
@@ -77,7 +78,7 @@ def wave_case(args):
 
 
 def _overrides(args) -> dict:
-    out = {"ds_gradient": not args.frozen_ds}
+    out = {"ds_gradient": not args.frozen_ds, **(json.loads(args.extra) if args.extra else {})}
     if args.max_cond:
         out["max_cond"] = args.max_cond
     if args.fs_width is not None:
@@ -98,6 +99,7 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
 
     loss = inverse.simulation_loss(sc, steps, make_bed, misfit)
     head = dict(case=case, small=args.small, d0=sc.config.d0, t_record=args.t_record, steps=steps,
+                extra_config=json.loads(args.extra) if args.extra else {},
                 particles=int(sc.state.xi.size), frozen_ds=args.frozen_ds, max_cond=sc.config.max_cond,
                 free_surface_width=sc.config.free_surface_width, **extra)
     check = None if args.small else _fd_check(loss, theta0, ("height", "shift"), args.fd_eps)  # the smoke size skips it
@@ -161,7 +163,7 @@ def tag_of(args) -> str:
             + ("_small" if args.small else f"_d{args.d0:g}" if args.d0 else "") + (f"_pool{args.pool:g}" if args.pool else "")
             + (f"_t{args.t_record:g}" if args.t_record != 1.0 else "") + ("_frozen_ds" if args.frozen_ds else "")
             + (f"_cond{args.max_cond:g}" if args.max_cond else "") + (f"_fsw{args.fs_width:g}" if args.fs_width is not None else "")
-            + ("_check" if args.check_only else ""))
+            + (f"_{args.extra_tag}" if args.extra_tag else "") + ("_check" if args.check_only else ""))
 
 
 def _plot_fit(args, out, sc, make_bed, rec, obs, theta0, th, truth, x_range):
@@ -246,6 +248,8 @@ def main():
                     help="(a, b): Config.free_surface_width (default 0.05: blended, continuous; 0: flagged Dirichlet rows)")
     ap.add_argument("--fd-eps", type=float, nargs="+", default=[1e-6], help="(a): central-difference steps")
     ap.add_argument("--check-only", action="store_true", help="(a): the gradient check, no fit")
+    ap.add_argument("--extra", default="", help="JSON of further Config options for the scenes, e.g. jaxsph.STILL_WATER's")
+    ap.add_argument("--extra-tag", default="", help="suffix naming the --extra set in the results file")
     ap.add_argument("--results", type=Path, default=RESULTS)
     args = ap.parse_args()
     Path(args.results).mkdir(parents=True, exist_ok=True)
