@@ -119,7 +119,11 @@ def test_speed_accuracy_benchmark_smoke(tmp_path):
     r = run("chart", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     summary = json.loads((tmp_path / "speed_accuracy.json").read_text())
-    assert len(summary["hydrostatic"]["front"]) in (1, 2) and len(summary["hydrostatic"]["points"]) == 2
+    assert len(summary["hydrostatic"]["points"]) == 2
+    a, b = points[""], points["_still_water"]  # the front: each point unless the other beats it in both
+    beats = lambda q, p: q["error"] <= p["error"] and q["wall_s"] <= p["wall_s"] and (q["error"], q["wall_s"]) != (p["error"], p["wall_s"])
+    expected = {f for f, p, q in (("default", a, b), ("still_water", b, a)) if not beats(q, p)}
+    assert {row[3] for row in summary["hydrostatic"]["front"]} == expected
     assert (tmp_path / "speed_accuracy_hydrostatic.png").exists()
 
 
