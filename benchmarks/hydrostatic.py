@@ -30,9 +30,22 @@ from jaxsph.scenes.hydrostatic import exact_pressure, pressure_errors
 OUT = RESULTS / "hydrostatic"
 
 
+PRESETS = (("STILL_WATER", jaxsph.STILL_WATER), ("LONG_STEP", jaxsph.LONG_STEP))
+
+
 def suffix(extra) -> str:
-    """File-name suffix of the extra scene parameters, e.g. "_dt0.001"."""
-    return "".join(f"_{k}{v}" for k, v in sorted((extra or {}).items()))
+    """File-name suffix of the extra scene parameters, e.g. "_dt0.001". One longer than 120
+    characters names the presets it contains in full (jaxsph.STILL_WATER, jaxsph.LONG_STEP) and
+    lists the rest: "_STILL_WATER_LONG_STEP_adaptive_dtTrue_dt1.0"."""
+    extra = dict(extra or {})
+    full = "".join(f"_{k}{v}" for k, v in sorted(extra.items()))
+    if len(full) <= 120:
+        return full
+    names = [name for name, preset in PRESETS if all(k in extra and extra[k] == v for k, v in preset.items())]
+    for name in names:
+        for k in dict(PRESETS)[name]:
+            extra.pop(k, None)
+    return "".join(f"_{n}" for n in names) + "".join(f"_{k}{v}" for k, v in sorted(extra.items()))
 
 
 def tag(scheme, rsin, d0, t_end, extra=None):
@@ -141,6 +154,8 @@ VARIANTS = {  # name: (scene arguments); "model no more than a scene needs" pair
     "2nd-1st flat, transform computed": dict(rsin=0.0, transform=True),
     "2nd-1st R=6 STILL_WATER": dict(rsin=6.0, **jaxsph.STILL_WATER),
     "2nd-1st R=6 STILL_WATER, adaptive dt (no cap)": dict(rsin=6.0, adaptive_dt=True, dt=1.0, **jaxsph.STILL_WATER),
+    "2nd-1st R=6 STILL_WATER + LONG_STEP, adaptive dt (no cap)": dict(rsin=6.0, adaptive_dt=True, dt=1.0,
+                                                                     **jaxsph.STILL_WATER, **jaxsph.LONG_STEP),
 }
 
 
@@ -201,6 +216,8 @@ def perf(args):
         rows.append(dict(variant=name, dtype=dtype, particles=n, ms_per_step=1e3 * wall,
                          us_per_particle_step=1e6 * wall / n, steps_per_s=1 / wall,
                          compile_s=first - wall * args.steps, ppe_iterations_mean=float(it.mean()),
+                         reproject_iterations_mean=float(np.asarray(info["reproject_iterations"]).mean()),
+                         dt_mean=float(np.asarray(info["dt"]).mean()),
                          ppe_initial_residual_median=float(np.median(np.asarray(info["ppe_initial_residual"]))),
                          split_ms=dict(neighbors_reuse=1e3 * t_reuse, neighbors_rebuild=1e3 * t_rebuild,
                                        operator_setup=1e3 * t_setup, ppe=1e3 * t_ppe,

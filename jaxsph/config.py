@@ -58,6 +58,12 @@ STILL_WATER = dict(relaxation_target="initial", wall_vstar="gravity", free_surfa
                    clamp_wall_pressure=False, hydrostatic_split=True, normal_walls="below", surface_cone=True,
                    shifting=False)
 
+# The adaptive step at its force limit (Config.adaptive_dt; dt then its upper bound, e.g. 1 s):
+# re-projections and a stronger surface XSPH, without which a free-surface particle mode grows
+# by ~0.5 g dt^2 / d0 a step (benchmarks/README.md "The long step"). With STILL_WATER:
+# scenes.hydrostatic(..., adaptive_dt=True, dt=1.0, **STILL_WATER, **LONG_STEP).
+LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1)
+
 
 @dataclasses.dataclass(frozen=True)
 class Config:
@@ -141,6 +147,14 @@ class Config:
     is that of the run with the correction taken as a given forcing (a surrogate that stays
     bounded where the exact one explodes); shifting / shifting_coeff (D = A h^2) /
     shifting_cap (x d0 per step).
+    reproject: extra projections of the corrected velocity (0: the paper's one). The approximate
+    projection's Laplacian is not the divergence of its gradient where the support is one-sided,
+    so the corrected field keeps a divergence near the free surface; each re-projection solves
+    the PPE once more for it (p = 0 on the surface, no gravity, no relaxation, from a zero guess
+    to the relative residual reproject_tol) and corrects the fluid velocities, an iteration
+    toward the consistent projection. Without it a surface particle mode grows by ~0.5 g dt^2 / d0
+    a step (a still tank at the force limit loses a particle in ~300 steps at any d0); with 2-4 and
+    xsph_eps 0.1 it runs at that limit (``LONG_STEP``; benchmarks/README.md "The long step").
     Time step: adaptive_dt with courant (|v| dt / d0 <= courant) and the viscous and force limits;
     dt_min a floor below which the run stops.
     gauges: ((name, x), ...) water-level gauges recorded every step (jaxsph.gauges: a column
@@ -186,6 +200,8 @@ class Config:
     shifting: bool = True
     shifting_coeff: float = 0.2
     shifting_cap: float = 0.1
+    reproject: int = 0
+    reproject_tol: float = 1e-3
     adaptive_dt: bool = False
     courant: float = 0.2
     dt_min: float = 0.0
@@ -226,13 +242,15 @@ class Config:
             raise ValueError(f"Config.surface_depth must be one of {SURFACE_DEPTHS}, got {self.surface_depth!r}")
         if self.dtype not in DTYPES:
             raise ValueError(f"Config.dtype must be one of {DTYPES}, got {self.dtype!r}")
+        if not (isinstance(self.reproject, int) and self.reproject >= 0):
+            raise ValueError(f"Config.reproject must be an int >= 0 (extra projections), got {self.reproject!r}")
         if not 0 < self.free_surface_beta < 1:
             raise ValueError(f"Config.free_surface_beta must be in (0, 1), got {self.free_surface_beta!r}")
         w = self.free_surface_width
         if not (np.isfinite(w) and 0 <= w < self.free_surface_beta):
             raise ValueError(f"Config.free_surface_width must be in [0, beta = {self.free_surface_beta!r}), "
                              f"got {w!r}")
-        for name in ("ppe_tol", "ppe_accept", "xsph_eps", "ds_distance", "ds_kappa", "shifting_coeff",
+        for name in ("ppe_tol", "ppe_accept", "reproject_tol", "xsph_eps", "ds_distance", "ds_kappa", "shifting_coeff",
                      "shifting_cap", "courant", "max_cond"):
             _positive(name, getattr(self, name))
         names = [g[0] for g in self.gauges]

@@ -28,7 +28,14 @@ from . import coordinates as co
 from .state import State
 
 DIAGNOSTICS = ("step", "t", "dt", "ppe_iterations", "ppe_residual", "ppe_initial_residual", "ppe_fallback",
-               "max_speed", "fluid_volume", "free_surface_count")
+               "max_speed", "fluid_volume", "free_surface_count", "reproject_iterations")
+
+
+def _dataset(g, k):
+    """g[k], created (zeros, as long as g["t"]) in a file written before the field existed."""
+    if k not in g:
+        g.create_dataset(k, data=np.zeros(g["t"].shape[0]), maxshape=(None,))
+    return g[k]
 
 
 def _atomic(path: Path, fn, create=False):
@@ -85,7 +92,7 @@ def append(path, state: State | None, bathymetry, diagnostics: dict[str, np.ndar
     def write(f):
         g = f["diagnostics"]
         for k in DIAGNOSTICS:
-            _extend(g[k], diagnostics.get(k, np.zeros(0)))
+            _extend(_dataset(g, k), diagnostics.get(k, np.zeros(0)))
         depths = diagnostics.get("gauges")
         if depths is not None and len(depths):
             t = np.asarray(diagnostics["t"], float)
@@ -156,7 +163,7 @@ def truncate_diagnostics(path, last_step: int):
         g = f["diagnostics"]
         keep = g["step"][()] <= last_step
         for k in DIAGNOSTICS:
-            data = g[k][()][keep]
+            data = _dataset(g, k)[()][keep]
             g[k].resize((data.size,))
             g[k][:] = data
         t_last = g["t"][()][-1] if keep.any() else -np.inf

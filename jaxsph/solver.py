@@ -61,11 +61,12 @@ def ppe_solver(config: Config):
     decides from the particle count, a static shape, when the step is traced)."""
     cells = multigrid_cells(config) if config.ppe_precond != "jacobi" else None
 
-    def solve(ppe, p_guess, xi, zeta):
+    def solve(ppe, p_guess, xi, zeta, tol=None):
         use = cells is not None and (config.ppe_precond == "multigrid" or mg.worthwhile(cells, xi.shape[0]))
-        return pressure.solve(ppe, p_guess, method=config.ppe_solver, tol=config.ppe_tol,
+        tol = config.ppe_tol if tol is None else tol
+        return pressure.solve(ppe, p_guess, method=config.ppe_solver, tol=tol,
                               maxiter=config.ppe_maxiter, fallback=config.ppe_fallback,
-                              accept=config.ppe_accept, multigrid=(cells, xi, zeta) if use else None)
+                              accept=max(config.ppe_accept, tol), multigrid=(cells, xi, zeta) if use else None)
 
     return solve
 
@@ -172,17 +173,35 @@ def make_step(config: Config):
             p_new = clamped if config.clamp_wall_pressure else jnp.where(fluid, clamped, p_new)
 
         # corrector (eq. 10 with J, METHOD.md §4.3)
-        if config.scheme == "2nd-1st":
-            gp = grad1(p_new)
-        else:
-            gp = op.monaghan_pressure_gradient(pr, p_new, jnp.full(n, rho0, dtype), rho0 * vol)
-        gp = co.physical_gradient(gp, hp) if config.transform else gp
+        def pressure_gradient(f):  # the corrector's physical gradient of a pressure field (N, 2)
+            if config.scheme == "2nd-1st":
+                g = grad1(f)
+            else:
+                g = op.monaghan_pressure_gradient(pr, f, jnp.full(n, rho0, dtype), rho0 * vol)
+            return co.physical_gradient(g, hp) if config.transform else g
+
+        gp = pressure_gradient(p_new)
         if config.hydrostatic_split:  # grad (p + rho0 g y) - rho0 g e_y, where the stencil is exact for linear fields
             gs = grad1(p_new + rho0 * params.gravity * y_phys)
             gs = (co.physical_gradient(gs, hp) if config.transform else gs).at[:, 1].add(-rho0 * params.gravity)
             gp = jnp.where(corr.ok[:, None], gs, gp)
         u1 = jnp.where(fluid, us - dt / rho0 * gp[:, 0], 0.0)
         v1 = jnp.where(fluid, vs - dt / rho0 * gp[:, 1], 0.0)
+        # re-projections (Config.reproject): the divergence the approximate projection left (its
+        # Laplacian is not the divergence of its gradient where the support is one-sided) projected
+        # out again, with p = 0 on the surface, no gravity and no relaxation
+        rp_it = jnp.zeros((), jnp.int32)
+        rp_ok = jnp.ones((), bool)
+        for _ in range(config.reproject):
+            div_1 = co.physical_divergence(grad1(u1), grad1(v1), hp)
+            ppe_q = pressure.assemble(pr, lap, fluid, free, y_phys, div_1, rho, rho0=rho0, rho0_ref=rho,
+                                      alpha=0.0, dt=dt, gravity=0.0, interior=interior)
+            sol_q = solve_ppe(ppe_q, jnp.zeros_like(s.p), s.xi, s.zeta, tol=config.reproject_tol)[0]
+            rp_it = rp_it + sol_q.iterations
+            rp_ok = rp_ok & (sol_q.residual <= max(config.ppe_accept, config.reproject_tol))
+            gq = pressure_gradient(sol_q.x.astype(dtype))
+            u1 = jnp.where(fluid, u1 - dt / rho0 * gq[:, 0], 0.0)
+            v1 = jnp.where(fluid, v1 - dt / rho0 * gq[:, 1], 0.0)
 
         if config.xsph:
             du, dv = stabilization.xsph(pr, u1, v1, fluid, config.xsph_eps)
@@ -224,7 +243,7 @@ def make_step(config: Config):
         finite = jnp.all(jnp.isfinite(xi1) & jnp.isfinite(zeta1) & jnp.isfinite(u1)
                          & jnp.isfinite(v1) & jnp.isfinite(p_new))
         status |= jnp.where(finite, 0, st.NAN)
-        status |= jnp.where(sol.residual <= config.ppe_accept, 0, st.PPE_NOT_CONVERGED)
+        status |= jnp.where((sol.residual <= config.ppe_accept) & rp_ok, 0, st.PPE_NOT_CONVERGED)
         pen = fluid & ((xi1 < xi_min) | (xi1 > xi_max) | (zeta1 < zeta_min))
         status |= jnp.where(jnp.any(pen), st.WALL_PENETRATION, 0)
         status |= jnp.where(jnp.any(search.outside(xi1, zeta1)), st.OUTSIDE_BOX, 0)
@@ -234,7 +253,7 @@ def make_step(config: Config):
 
         new = st.State(xi1, zeta1, u1, v1, p_new, rho, jnp.broadcast_to(target, rho.shape).astype(dtype), free, s.kind, s.t + dt, s.step + 1, status)
         bulk = fluid & ~free
-        info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, ppe_residual=sol.residual, ppe_initial_residual=sol.initial_residual, ppe_fallback=fell_back,
+        info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, reproject_iterations=rp_it, ppe_residual=sol.residual, ppe_initial_residual=sol.initial_residual, ppe_fallback=fell_back,
                     max_speed=jnp.max(jnp.where(fluid, kernels.safe_hypot(u1, v1), 0.0)),
                     free_surface_count=jnp.sum(free.astype(jnp.int32)),
                     fluid_volume=jnp.sum(jnp.where(bulk, rho0 * vol / rho, jnp.where(fluid, vol, 0.0))),

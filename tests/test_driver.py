@@ -185,3 +185,17 @@ def test_resume_keeps_each_particles_relaxation_target(tmp_path):
     resumed = jaxsph.run(scenes.hydrostatic(**args), T_END, part, chunk=CHUNK, progress=False, resume=True)
     for k in ("xi", "zeta", "u", "v", "p", "rho_target"):
         np.testing.assert_array_equal(np.asarray(getattr(resumed, k)), np.asarray(getattr(full, k)))
+
+
+def test_resume_of_a_file_without_a_newer_diagnostic(uninterrupted, tmp_path):
+    """A file written before a diagnostic existed (here reproject_iterations) resumes: the field
+    is created with zeros for the old rows and extended from there."""
+    path, _ = uninterrupted
+    old = tmp_path / "old.h5"
+    old.write_bytes(path.read_bytes())
+    with h5py.File(old, "a") as f:
+        del f["diagnostics"]["reproject_iterations"]
+    jaxsph.run(scenes.hydrostatic(**ARGS), T_END + 0.02, old, chunk=CHUNK, resume=True, progress=False)
+    d = io.read_diagnostics(old)
+    assert d["reproject_iterations"].shape == d["t"].shape == (240,)
+    np.testing.assert_array_equal(d["reproject_iterations"], 0)

@@ -37,6 +37,24 @@ def test_operator_benchmark_smoke(tmp_path):
     assert (tmp_path / "operators.png").exists()
 
 
+def test_long_option_sets_get_short_file_names():
+    """Result names list the extra parameters, and name the presets they contain once that list
+    would pass 120 characters (file systems refuse names of more than 255)."""
+    import importlib.util
+
+    import jaxsph
+
+    spec = importlib.util.spec_from_file_location("bench_hydrostatic", ROOT / "benchmarks" / "hydrostatic.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    assert bench.suffix({"dt": 0.001}) == "_dt0.001"
+    extra = dict(jaxsph.STILL_WATER, **jaxsph.LONG_STEP, adaptive_dt=True, dt=1.0)
+    assert bench.suffix(extra) == "_STILL_WATER_LONG_STEP_adaptive_dtTrue_dt1.0"
+    assert bench.suffix(dict(extra, shifting=True)) == "_LONG_STEP_adaptive_dtTrue_clamp_wall_pressureFalse_dt1.0" \
+        "_free_surface_framephysical_hydrostatic_splitTrue_normal_wallsbelow_relaxation_targetinitial" \
+        "_shiftingTrue_surface_coneTrue_wall_vstargravity"
+
+
 def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
     run = lambda *a: subprocess.run([sys.executable, *map(str, a)], capture_output=True, text=True, timeout=600)
     r = run(ROOT / "benchmarks" / "hydrostatic.py", "sweep", "--d0", "2.5", "--t-end", "0.005", "--rsin", "6",
@@ -45,11 +63,13 @@ def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
     rows = json.loads((tmp_path / "hydrostatic_sweep_d2.5_t0.005.json").read_text())["rows"]
     assert rows[0]["steps"] == 10 and rows[0]["stable"]
     assert (tmp_path / "hydrostatic_sweep_d2.5_t0.005_stability.png").exists()
+    long_step = "2nd-1st R=6 STILL_WATER + LONG_STEP, adaptive dt (no cap)"
     r = run(ROOT / "benchmarks" / "hydrostatic.py", "perf", "--d0", "2.5", "--steps", "2", "--variants",
-            "2nd-1st R=6 STILL_WATER", "--tag", "smoke", "--results", tmp_path)
+            long_step, "--tag", "smoke", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     (row,) = json.loads((tmp_path / "hydrostatic_perf_d2.5_smoke.json").read_text())["rows"]
-    assert row["variant"] == "2nd-1st R=6 STILL_WATER" and row["ms_per_step"] > 0 and row["split_ms"]["ppe"] > 0
+    assert row["variant"] == long_step and row["ms_per_step"] > 0 and row["split_ms"]["ppe"] > 0
+    assert row["reproject_iterations_mean"] > 0 and row["dt_mean"] > 0.01
     r = run(ROOT / "benchmarks" / "ppe.py", "--d0", "2.5", "--warmup", "2", "--methods", "bicgstab",
             "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
@@ -135,3 +155,16 @@ def test_tangent_growth_benchmark_smoke(tmp_path):
     assert [row["variant"] for row in rows] == ["default"]
     assert all(row["status"] == "ok" and 0 < row["max_tangent"] < 1e3 for row in rows)  # 20 steps: no growth yet
     assert (tmp_path / "tangent_growth_small.png").exists()
+
+
+def test_long_step_study_smoke(tmp_path):
+    run = lambda *a: subprocess.run([sys.executable, str(ROOT / "benchmarks" / "long_step.py"), *map(str, a),
+                                     "--work", tmp_path, "--results", tmp_path], capture_output=True, text=True, timeout=600)
+    r = run("variants", '{"reproject": 1}', "--d0", "5", "--t-end", "0.03", "--tag", "smoke")
+    assert r.returncode == 0, r.stderr[-2000:]
+    (row,) = json.loads((tmp_path / "variants_smoke.json").read_text())["rows"]
+    assert row["steps"] >= 2 and row["stopped"] is None and row["reproject_iterations_median"] > 0
+    r = run("jacobian", "{}", "--d0", "10", "--settle", "0.002", "--dts", "0.01", "--tag", "smoke")
+    assert r.returncode == 0, r.stderr[-2000:]
+    (row,) = json.loads((tmp_path / "jacobian_smoke.json").read_text())["rows"]
+    assert row["n_fluid"] == 25 and len(row["leading"]) == 6 and row["leading"][0]["abs"] > 0

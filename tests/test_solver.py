@@ -274,3 +274,24 @@ def test_surface_cone_keeps_second_rows_unflagged_under_a_very_steep_bed():
         out[cone] = (int((flagged & ~top).sum()), int((flagged & top).sum()))
     assert out[False][0] >= 5 and out[True][0] == 0, out
     assert out[True][1] == top.sum(), (out, top.sum())
+
+
+def test_reprojection_holds_a_still_tank_at_the_force_limit():
+    """d0 = 2.5 cm, R = 6 cm, STILL_WATER, the adaptive step at its force limit (13.8 ms), 110
+    steps (1.5 s). With the paper's single projection a free-surface particle mode grows by
+    ~0.5 g dt^2 / d0 a step (the run loses a particle at 3.7 s); LONG_STEP's four re-projections
+    and surface XSPH 0.1 hold it (benchmarks/README.md "The long step"). Measured fastest
+    particle: 6.5 cm/s with one projection, 0.58 cm/s with LONG_STEP."""
+    sc = scenes.hydrostatic(rsin=6.0, d0=2.5, dt=1.0, adaptive_dt=True, **jaxsph.STILL_WATER)
+    nbrs = solver.search_for(sc.config).allocate(sc.state.xi, sc.state.zeta)
+    fluid = np.asarray(sc.state.kind) == 0
+    vmax = {}
+    for name, kw in {"one": {}, "long": jaxsph.LONG_STEP}.items():
+        s = steps_from_rest(sc, nbrs, 110, **kw)
+        assert int(s.status) == 0, name
+        vmax[name] = float(np.max(np.hypot(np.asarray(s.u), np.asarray(s.v))[fluid]))
+    assert vmax["long"] < 1.5 and vmax["one"] > 3 * vmax["long"], vmax
+    with pytest.raises(ValueError, match="reproject"):
+        dataclasses.replace(sc.config, reproject=-1)
+    with pytest.raises(ValueError, match="reproject_tol"):
+        dataclasses.replace(sc.config, reproject_tol=0.0)
