@@ -288,10 +288,12 @@ def simulate(config: Config, params: Params, state: st.State, nbrs, n_steps: int
     t_end = jnp.inf if t_end is None else t_end
 
     def body(carry, i):
-        new, info = step(carry, params)
         s = carry[0]
         go = (s.t < t_end - 1e-12) & (s.status == 0) & (i < n_steps)
-        out = jax.tree.map(lambda a, b: jnp.where(go, a, b), new, carry)
+        # a step after t_end or after an error is skipped, not computed and discarded: from a failed
+        # state (a particle out of the box) its solves would run to their iteration caps
+        idle = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype), jax.eval_shape(step, carry, params)[1])
+        out, info = lax.cond(go, lambda c: step(c, params), lambda c: (c, idle), carry)
         return out, dict(info, active=go)
 
     if checkpoint is None:

@@ -199,3 +199,19 @@ def test_resume_of_a_file_without_a_newer_diagnostic(uninterrupted, tmp_path):
     d = io.read_diagnostics(old)
     assert d["reproject_iterations"].shape == d["t"].shape == (240,)
     np.testing.assert_array_equal(d["reproject_iterations"], 0)
+
+
+def test_steps_after_an_error_are_skipped_not_computed():
+    """A chunk whose state carries an error bit leaves it unchanged without computing the steps
+    (from a failed state, with a particle out of the box, the solves ran to their iteration caps:
+    a 50-step chunk took minutes). The skipped steps report zeros and active = False."""
+    from jaxsph import solver
+
+    sc = scenes.hydrostatic(**ARGS)
+    nbrs = solver.search_for(sc.config).allocate(sc.state.xi, sc.state.zeta)
+    bad = sc.state._replace(status=jnp.asarray(st.NAN, jnp.int32))
+    (s1, _), info = solver.simulate_jit(sc.config, sc.params, bad, nbrs, 3)
+    assert not np.any(np.asarray(info["active"]))
+    np.testing.assert_array_equal(np.asarray(info["ppe_iterations"]), 0)
+    np.testing.assert_array_equal(np.asarray(s1.xi), np.asarray(bad.xi))
+    assert int(s1.step) == int(bad.step)
