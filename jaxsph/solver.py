@@ -271,8 +271,8 @@ def simulate(config: Config, params: Params, state: st.State, nbrs, n_steps: int
              checkpoint=None):
     """Runs n_steps steps with lax.scan: the pure function gradients go through.
 
-    Steps that start at or after ``t_end`` (or after an error bit is set) leave the state
-    unchanged, so a chunk of fixed length ends a run at the first step reaching t_end (exactly
+    Steps that start at or after ``t_end`` (or after an error bit is set) are skipped (lax.cond:
+    not computed; their info is zeros, ``active`` False) and leave the state unchanged, so a chunk of fixed length ends a run at the first step reaching t_end (exactly
     t_end when it is a multiple of a fixed dt). Returns ((state, nbrs), info) with info arrays
     (n_steps, ...).
 
