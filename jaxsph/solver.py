@@ -55,6 +55,12 @@ def multigrid_cells(config: Config) -> mg.Grid:
     return mg.grid(config.box_lower, config.box_upper, config.d0, reach)
 
 
+def accept_threshold(config: Config, tol: float) -> float:
+    """The true relative residual above which a solve to ``tol`` is redone by the fallback and,
+    still above it, stops the run: Config.ppe_accept, or tol where that is looser."""
+    return max(config.ppe_accept, tol)
+
+
 def ppe_solver(config: Config):
     """solve(ppe, p_guess, xi, zeta) -> (SolveResult, used_fallback): the configured PPE solve
     (method, tolerance, fallback, preconditioner; the multigrid cells fixed by the box; "auto"
@@ -66,7 +72,7 @@ def ppe_solver(config: Config):
         tol = config.ppe_tol if tol is None else tol
         return pressure.solve(ppe, p_guess, method=config.ppe_solver, tol=tol,
                               maxiter=config.ppe_maxiter, fallback=config.ppe_fallback,
-                              accept=max(config.ppe_accept, tol), multigrid=(cells, xi, zeta) if use else None)
+                              accept=accept_threshold(config, tol), multigrid=(cells, xi, zeta) if use else None)
 
     return solve
 
@@ -198,7 +204,7 @@ def make_step(config: Config):
                                       alpha=0.0, dt=dt, gravity=0.0, interior=interior)
             sol_q = solve_ppe(ppe_q, jnp.zeros_like(s.p), s.xi, s.zeta, tol=config.reproject_tol)[0]
             rp_it = rp_it + sol_q.iterations
-            rp_ok = rp_ok & (sol_q.residual <= max(config.ppe_accept, config.reproject_tol))
+            rp_ok = rp_ok & (sol_q.residual <= accept_threshold(config, config.reproject_tol))
             gq = pressure_gradient(sol_q.x.astype(dtype))
             u1 = jnp.where(fluid, u1 - dt / rho0 * gq[:, 0], 0.0)
             v1 = jnp.where(fluid, v1 - dt / rho0 * gq[:, 1], 0.0)
@@ -272,8 +278,9 @@ def simulate(config: Config, params: Params, state: st.State, nbrs, n_steps: int
     """Runs n_steps steps with lax.scan: the pure function gradients go through.
 
     Steps that start at or after ``t_end`` (or after an error bit is set) are skipped (lax.cond:
-    not computed; their info is zeros, ``active`` False) and leave the state unchanged, so a chunk of fixed length ends a run at the first step reaching t_end (exactly
-    t_end when it is a multiple of a fixed dt). Returns ((state, nbrs), info) with info arrays
+    not computed; their info is zeros, ``active`` False) and leave the state unchanged, so a
+    chunk of fixed length ends a run at the first step reaching t_end (exactly t_end when it is
+    a multiple of a fixed dt). Returns ((state, nbrs), info) with info arrays
     (n_steps, ...).
 
     checkpoint (static) sets what reverse mode stores: None keeps every step's intermediates
@@ -287,12 +294,13 @@ def simulate(config: Config, params: Params, state: st.State, nbrs, n_steps: int
     step = make_step(config)
     t_end = jnp.inf if t_end is None else t_end
 
+    # a step after t_end or after an error is skipped, not computed and discarded: from a failed
+    # state (a particle out of the box) its solves would run to their iteration caps
+    idle = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype), jax.eval_shape(step, (state, nbrs), params)[1])
+
     def body(carry, i):
         s = carry[0]
         go = (s.t < t_end - 1e-12) & (s.status == 0) & (i < n_steps)
-        # a step after t_end or after an error is skipped, not computed and discarded: from a failed
-        # state (a particle out of the box) its solves would run to their iteration caps
-        idle = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype), jax.eval_shape(step, carry, params)[1])
         out, info = lax.cond(go, lambda c: step(c, params), lambda c: (c, idle), carry)
         return out, dict(info, active=go)
 
