@@ -9,15 +9,16 @@ from jaxsph import io, scenes
 from jaxsph.scenes.dambreak import arrival_time, compare_gauge, front_celerity
 
 
-T_SILL = 1.0
+T_SILL = 0.9
 
 
 @pytest.fixture(scope="module")
 def sill_run(tmp_path_factory):
-    """The paper's flume at d0 = 2 cm (6 reservoir layers) for 1 s (the front passes G1)."""
-    sc = scenes.dambreak_sill(d0=2.0, output_interval=0.1)
+    """The paper's flume at d0 = 1 cm (11 reservoir layers) for 0.9 s: the front passes G1 if it is
+    at most 20 % slower than 2 sqrt(g H0)."""
+    sc = scenes.dambreak_sill(d0=1.0, output_interval=0.3)
     out = tmp_path_factory.mktemp("db") / "sill.h5"
-    jaxsph.run(sc, t_end=T_SILL, out=out, chunk=100, progress=False)
+    jaxsph.run(sc, t_end=T_SILL, out=out, chunk=300, progress=False)
     return sc, out
 
 
@@ -34,25 +35,23 @@ def test_sill_scene_volume_walls_and_gauges(sill_run, report):
     assert g["G1"]["t"].size == d["t"].size
     bed_g2 = np.asarray(sc.params.bathymetry.h(np.full(1, 492.5)))[0]
     assert np.allclose(g["G2"]["level"] - g["G2"]["depth"], bed_g2)
-    report(f"dambreak_sill d0 = 2 cm, {T_SILL} s: volume drift {drift:.2e}; G3 pool depth "
+    report(f"dambreak_sill d0 = 1 cm, {T_SILL} s: volume drift {drift:.2e}; G3 pool depth "
            f"{g['G3']['depth'][0]:.2f} cm (lattice: 2.0)")
     assert drift < 5e-3
     assert inside.all()
 
 
-@pytest.mark.xfail(strict=True, reason="known defect (issue 5 note): at d0 = 2 cm the first water reaches "
-                   "G1 at 0.97 s against 0.71 s for 2 sqrt(g H0) (+36 %; +29-31 % with flagged Dirichlet rows); the "
-                   "coherent front runs at about 0.40 of 2 sqrt(g H0), the leading water at 0.73")
 def test_sill_front_reaches_g1_with_the_dambreak_celerity(sill_run, report):
     """Arrival of the front at G1 (the G1 depth rising 0.02 H0) against the dry-bed dam-break
-    celerity 2 sqrt(g H0) over the 154.5 cm from the gate, within 20 %."""
+    celerity 2 sqrt(g H0) over the 154.5 cm from the gate, within 20 %. At d0 = 2 cm (6 reservoir
+    layers) it is not met (+36 %; benchmarks/README.md "The dam-break front")."""
     sc, out = sill_run
-    h0 = 2.0 * round(11.1 / 2.0)  # the lattice reservoir: n d0 deep
+    h0 = 1.0 * round(11.1 / 1.0)  # the lattice reservoir: n d0 deep
     g1 = io.read_gauges(out)["G1"]
     arrival = arrival_time(g1["t"], g1["depth"], 0.02 * h0)
     expected = (393.5 - 239.0) / front_celerity(980.0, h0)
     seen = f"at {arrival:.3f} s ({arrival / expected - 1:+.0%})" if math.isfinite(arrival) else f"not by {T_SILL} s"
-    report(f"dambreak_sill d0 = 2 cm: front at G1 {seen}; 2 sqrt(g H0) gives {expected:.3f} s")
+    report(f"dambreak_sill d0 = 1 cm: front at G1 {seen}; 2 sqrt(g H0) gives {expected:.3f} s")
     assert abs(arrival / expected - 1) < 0.2
 
 
@@ -93,3 +92,36 @@ def test_bad_dambreak_input_names_the_field():
         scenes.cadam_bump(rounding=5.0)
     with pytest.raises(ValueError, match="d0"):
         scenes.cadam_bump(d0=-1.0)
+    with pytest.raises(ValueError, match="a = 0.05715 must be a multiple of d0"):
+        scenes.column_collapse(d0=0.01)
+    with pytest.raises(ValueError, match="too coarse"):
+        scenes.column_collapse(d0=scenes.collapse.MM_WIDTH / 2)
+    with pytest.raises(ValueError, match="length"):
+        scenes.column_collapse(length=0.05)
+
+
+def test_column_collapse_front_against_martin_moyce(tmp_path, report):
+    """A column a wide and 2a high (a / d0 = 10) collapses on the dry bed: its surge front over
+    T = t sqrt(2g/a) = 2-6.3 runs within 10 % of Martin & Moyce's (a = 2.25 in), and within 10 % of
+    their Z on average (frictionless SPH runs a few % ahead of the experiment); no particle crosses
+    a wall. The density-summation volume of the bulk dips 0.4-0.7 % as the surge thins (0.59 % here,
+    0.71 % at a / d0 = 20: benchmarks/README.md "Surge front"), so this scene is held to 1 %, not
+    the flumes' 0.5 %."""
+    a = scenes.collapse.MM_WIDTH
+    sc = scenes.column_collapse(d0=a / 10)
+    out = tmp_path / "collapse.h5"
+    jaxsph.run(sc, t_end=6.35 * math.sqrt(a / (2 * 9.81)), out=out, chunk=200, progress=False)
+    T, Z = scenes.collapse.front_history(out, sc.config.d0, a)
+    mm = scenes.surge_front_data()["Martin & Moyce 1952, a = 2.25 in"]
+    m = scenes.collapse.compare_front(T, Z, mm["T"], mm["Z"])
+    d = io.read_diagnostics(out)
+    drift = float(np.max(np.abs(d["fluid_volume"] / d["fluid_volume"][0] - 1)))
+    snap = io.read_snapshot(out)
+    f = snap["kind"] == 0
+    xi_min, xi_max, zeta_min = sc.config.walls
+    report(f"column collapse a/d0 = 10: front speed {m['speed']:.3f} against Martin & Moyce {m['speed_data']:.3f} "
+           f"({m['speed_error']:+.1%}) over T = {m['span'][0]:.2f}-{m['span'][1]:.2f}; mean |Z/Z_data - 1| "
+           f"{m['z_error']:.1%}; volume drift {drift:.1e}")
+    assert abs(m["speed_error"]) < 0.1 and m["z_error"] < 0.1
+    assert drift < 1e-2
+    assert ((snap["xi"][f] >= xi_min) & (snap["xi"][f] <= xi_max) & (snap["zeta"][f] >= zeta_min)).all()

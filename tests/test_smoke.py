@@ -124,6 +124,20 @@ def test_dambreak_front_benchmark_smoke(tmp_path):
     assert res["fronts"][-1]["coherent"] <= res["fronts"][-1]["leading"]
 
 
+def test_surge_front_benchmark_smoke(tmp_path):
+    run = lambda: subprocess.run([sys.executable, str(ROOT / "benchmarks" / "surge_front.py"), "--small", "--work",
+                                  str(tmp_path / "w"), "--results", str(tmp_path)], capture_output=True, text=True,
+                                 timeout=600)
+    r = run()
+    assert r.returncode == 0, r.stderr[-2000:]
+    res = json.loads((tmp_path / "surge_front.json").read_text())
+    (p,) = res["points"]
+    assert p["status"] == "ok" and p["T"][0] == 0 and abs(p["Z"][0] - 1) < 1e-9 and p["Z"][-1] > 1.0
+    assert (tmp_path / "surge_front.png").exists()
+    r = run()  # the point is kept in --work and not rerun
+    assert r.returncode == 0 and json.loads((tmp_path / "surge_front.json").read_text())["points"] == res["points"]
+
+
 def test_speed_accuracy_benchmark_smoke(tmp_path):
     run = lambda *a: subprocess.run([sys.executable, str(ROOT / "benchmarks" / "speed_accuracy.py"), *map(str, a)],
                                     capture_output=True, text=True, timeout=600)

@@ -27,12 +27,14 @@ class Scene(NamedTuple):
     state_for: Callable | None = None
 
 
+from .collapse import column_collapse, surge_front, surge_front_data  # noqa: E402
 from .dambreak import cadam_bump, dambreak_sill  # noqa: E402
 from .hydrostatic import hydrostatic  # noqa: E402
 from .sloshing import sloshing  # noqa: E402
 
 SCENES: dict[str, Callable[..., Scene]] = {"hydrostatic": hydrostatic, "sloshing": sloshing,
-                                           "dambreak_sill": dambreak_sill, "cadam_bump": cadam_bump}
+                                           "dambreak_sill": dambreak_sill, "cadam_bump": cadam_bump,
+                                           "column_collapse": column_collapse}
 
 
 def cadam_data() -> dict[str, dict]:
