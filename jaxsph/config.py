@@ -155,6 +155,9 @@ class Config:
     toward the consistent projection. Without it a surface particle mode grows by ~0.5 g dt^2 / d0
     a step (a still tank at the force limit loses a particle in ~300 steps at any d0); with 2-4 and
     xsph_eps 0.1 it runs at that limit (``LONG_STEP``; benchmarks/README.md "The long step").
+    bed_roughness: the equivalent sand roughness k_s [length] of a log-law bed shear on the
+    fluid layer next to the bed (``jaxsph.friction``; 0, the default: no bed friction beyond the
+    no-slip viscous walls, compiled out).
     Time step: adaptive_dt with courant (|v| dt / d0 <= courant) and the viscous and force limits;
     dt_min a floor below which the run stops.
     gauges: ((name, x), ...) water-level gauges recorded every step (jaxsph.gauges: a column
@@ -202,6 +205,7 @@ class Config:
     shifting_cap: float = 0.1
     reproject: int = 0
     reproject_tol: float = 1e-3
+    bed_roughness: float = 0.0
     adaptive_dt: bool = False
     courant: float = 0.2
     dt_min: float = 0.0
@@ -261,6 +265,8 @@ class Config:
                 raise ValueError(f"Config.gauges: gauge {name!r} at x = {x!r} is outside the box "
                                  f"{self.box_lower[0]} <= x <= {self.box_upper[0]}")
         _positive("gauge_h", self.gauge_h)
+        if not (np.isfinite(self.bed_roughness) and self.bed_roughness >= 0):
+            raise ValueError(f"Config.bed_roughness must be >= 0 (a roughness length; 0: off), got {self.bed_roughness!r}")
         if self.skin < 0:
             raise ValueError(f"Config.skin must be >= 0, got {self.skin!r}")
         if self.ppe_maxiter < 1:

@@ -5,7 +5,8 @@ One step (paper §2-4, corrected as in METHOD.md):
   2. geometry: W, grad_w, first-order correction (eq. 21), SPH(2) (eqs. 24-27) or
      Espanol-Revenga (eq. 23) stencils, the transformed Laplacian c_trans . D^ (eq. 17)
   3. <rho>_i and free-surface flags (<rho>_i < beta rho0_ref)
-  4. predictor v* = v + dt (nu c_trans . D^ v + g)                       (eqs. 8, 19)
+  4. predictor v* = v + dt (nu c_trans . D^ v + g)                       (eqs. 8, 19);
+     optionally a log-law bed shear on the first fluid layer (Config.bed_roughness)
   5. PPE with relaxation (eq. 11, corrected sign), walls extrapolated     (jaxsph.pressure);
      negative pressures clamped to 0 (``Config.clamp_pressure``)
   6. corrector v = v* - dt/rho0 J grad^ p (1st-order model or Monaghan eq. 22)   (eq. 10);
@@ -27,7 +28,7 @@ from jax import lax
 from . import coordinates as co
 from . import kernels
 from . import operators as op
-from . import gauges, pressure, stabilization
+from . import friction, gauges, pressure, stabilization
 from . import multigrid as mg
 from . import state as st
 from .config import Config, Params
@@ -160,6 +161,8 @@ def make_step(config: Config):
         # walls: v* = 0 (the paper) or the body-force predictor v_w - g dt (Config.wall_vstar)
         wall_vs = 0.0 if config.wall_vstar == "zero" else -dt * params.gravity
         us, vs = jnp.where(fluid, us, 0.0), jnp.where(fluid, vs, wall_vs)
+        if config.bed_roughness > 0:  # the log-law bed shear on the first fluid layer (jaxsph.friction)
+            us, vs = friction.bed_friction(us, vs, s.zeta, hp, fluid, dt, d0, config.bed_roughness)
         gu, gv = grad1(us), grad1(vs)
         div = co.physical_divergence(gu, gv, hp)  # hp = 0 when the transform is compiled out
 

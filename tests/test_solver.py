@@ -295,3 +295,19 @@ def test_reprojection_holds_a_still_tank_at_the_force_limit():
         dataclasses.replace(sc.config, reproject=-1)
     with pytest.raises(ValueError, match="reproject_tol"):
         dataclasses.replace(sc.config, reproject_tol=0.0)
+
+
+def test_bed_roughness_brakes_the_flow_over_the_bed():
+    """Config.bed_roughness wires the log-law bed shear into the step (jaxsph.friction; its
+    formula: tests/test_stabilization.py): a sloshing tank loses more kinetic energy with it, and
+    the first fluid layer most."""
+    kinetic = {}
+    for ks in (0.0, 0.5):
+        sc = scenes.sloshing(d0=1.0, amplitude=1.5, bed_roughness=ks)
+        s, info = run_steps(sc, n=80, chunk=80)
+        assert int(s.status) == 0
+        f = np.asarray(s.kind) == 0
+        bottom = f & (np.asarray(s.zeta) < 1.0)
+        e = np.asarray(s.u) ** 2 + np.asarray(s.v) ** 2
+        kinetic[ks] = (e[f].sum(), np.abs(np.asarray(s.u))[bottom].mean())
+    assert kinetic[0.5][0] < kinetic[0.0][0] and kinetic[0.5][1] < 0.99 * kinetic[0.0][1]

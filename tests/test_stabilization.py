@@ -73,3 +73,34 @@ def test_contact_removes_only_approach_velocity():
     v[k] = 2.0  # leaving the wall: untouched
     du, dv = (np.asarray(a) for a in stabilization.contact(pr, jnp.asarray(u), jnp.asarray(v), fluid, 0.9 * D0, normals))
     assert du[k] == 0 and dv[k] == 0
+
+
+def test_bed_friction_follows_the_log_law_on_the_first_layer_only():
+    """The tangential velocity of a first-layer fluid particle falls by the implicit log-law
+    factor; the normal component, the second layer and wall particles are untouched."""
+    from jaxsph import friction
+
+    ks = friction.manning_roughness(0.0125)
+    assert abs(ks - 1.017e-3) < 1e-6  # (8.1 sqrt(9.81) 0.0125)^6
+    d0, dt = 0.075, 2.5e-3
+    hp = jnp.array([0.0, 0.0, 0.0, 0.5])
+    u, v = jnp.array([2.0, 2.0, 2.0, 1.0]), jnp.array([0.0, 0.0, 0.0, 1.5])
+    zeta = jnp.array([0.5, 1.5, 0.5, 0.5]) * d0 * jnp.sqrt(1 + hp**2)  # normal distances d0/2, 3d0/2
+    fluid = jnp.array([True, True, False, True])
+    u1, v1 = friction.bed_friction(u, v, zeta, hp, fluid, dt, d0, ks)
+    cf = (0.41 / np.log(30 * 0.5 * d0 / ks)) ** 2
+    assert np.isclose(u1[0], 2.0 / (1 + dt * cf * 2.0 / d0), rtol=1e-12) and v1[0] == 0
+    assert u1[1] == 2.0 and u1[2] == 2.0  # second layer, wall
+    c = np.sqrt(1.25)
+    ut, un = (1.0 + 0.5 * 1.5) / c, (-0.5 * 1.0 + 1.5) / c  # along and across the sloping bed
+    ut1, un1 = (u1[3] + 0.5 * v1[3]) / c, (-0.5 * u1[3] + v1[3]) / c
+    assert np.isclose(ut1, ut / (1 + dt * cf * ut / d0), rtol=1e-12) and np.isclose(un1, un, rtol=1e-12)
+
+
+def test_bed_roughness_is_validated():
+    import pytest
+
+    from jaxsph.config import Config
+
+    with pytest.raises(ValueError, match="bed_roughness must be >= 0"):
+        Config(d0=1.0, box_lower=(0, 0), box_upper=(1, 1), walls=(0, 1, 0), bed_roughness=-1e-3)
