@@ -12,7 +12,7 @@ the fit starts from height 1.5 cm, shifted by +2 cm. With --pool L the bed downs
 holds still water L cm deep, so a bore runs over the sill instead of a dry-bed front. Target: both within 2 % (position relative
 to the sill length) in at most 50 iterations.
 (a') The same two parameters under a gentle flow: a sloshing tank 40 cm x 10 cm (surface
-10 + 1.5 cos(pi x / 40) cm) over a sill 3 cm high at 14-26 cm, gauges at 30 and 36 cm, d0 = 1 cm,
+10 + 1.5 cos(pi x / 40) cm) over a sill 3 cm high at 14-26 cm, gauges at 30 and 36 cm (--gauge-x), d0 = 1 cm,
 dt = 2 ms; the fit starts from height 2.4 cm shifted by +2 cm. --frozen-ds and --max-cond set
 Config.ds_gradient=False and Config.max_cond (the gradient settings of benchmarks/tangent_growth.py),
 --fs-width Config.free_surface_width (the blended free surface: a run continuous in the bed).
@@ -71,7 +71,7 @@ def wave_case(args):
 
     make_bed = lambda theta: sill_bed(theta["height"], theta["shift"])
     truth = {"height": 3.0, "shift": 0.0}
-    sc = sloshing_over_sill(d0, make_bed(truth), **_overrides(args))
+    sc = sloshing_over_sill(d0, make_bed(truth), gauge_x=args.gauge_x, **_overrides(args))
     return _two_parameter_fit(args, "wave", sc, steps, make_bed, truth=truth, theta0={"height": 2.4, "shift": 2.0},
                               bounds={"height": (0.5, 5.5), "shift": (-6.0, 6.0)}, sill_length=12.0,
                               depth_scale=10.0, x_range=(0.0, 40.0), extra={})
@@ -99,6 +99,7 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
 
     loss = inverse.simulation_loss(sc, steps, make_bed, misfit)
     head = dict(case=case, small=args.small, d0=sc.config.d0, t_record=args.t_record, steps=steps,
+                gauges=[list(g) for g in sc.config.gauges],
                 extra_config=json.loads(args.extra) if args.extra else {},
                 particles=int(sc.state.xi.size), frozen_ds=args.frozen_ds, max_cond=sc.config.max_cond,
                 free_surface_width=sc.config.free_surface_width, **extra)
@@ -163,6 +164,7 @@ def tag_of(args) -> str:
             + ("_small" if args.small else f"_d{args.d0:g}" if args.d0 else "") + (f"_pool{args.pool:g}" if args.pool else "")
             + (f"_t{args.t_record:g}" if args.t_record != 1.0 else "") + ("_frozen_ds" if args.frozen_ds else "")
             + (f"_cond{args.max_cond:g}" if args.max_cond else "") + (f"_fsw{args.fs_width:g}" if args.fs_width is not None else "")
+            + (f"_gauges{args.gauge_x[0]:g}-{args.gauge_x[1]:g}" if tuple(args.gauge_x) != (30.0, 36.0) else "")
             + (f"_{args.extra_tag}" if args.extra_tag else "") + ("_check" if args.check_only else ""))
 
 
@@ -246,6 +248,8 @@ def main():
     ap.add_argument("--max-cond", type=float, default=None, help="(a, b): Config.max_cond (default 1e6)")
     ap.add_argument("--fs-width", type=float, default=None,
                     help="(a, b): Config.free_surface_width (default 0.05: blended, continuous; 0: flagged Dirichlet rows)")
+    ap.add_argument("--gauge-x", type=float, nargs=2, default=(30.0, 36.0),
+                    help="(a'): the two gauges' x [cm] (default 30 and 36, downstream of the sill)")
     ap.add_argument("--fd-eps", type=float, nargs="+", default=[1e-6], help="(a): central-difference steps")
     ap.add_argument("--check-only", action="store_true", help="(a): the gradient check, no fit")
     ap.add_argument("--extra", default="", help="JSON of further Config options for the scenes, e.g. jaxsph.STILL_WATER's")
