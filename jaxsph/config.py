@@ -134,7 +134,11 @@ class Config:
     true residual exceeds ppe_accept, from where it stopped; None: no second try); ppe_precond:
     "multigrid" (one aggregation V-cycle, ``jaxsph.multigrid``: ~10x fewer iterations, each
     ~3.5x dearer), "jacobi", or "auto" (default: multigrid where ``multigrid.worthwhile``, i.e.
-    from 2,000 particles in a box that is not mostly air, and from 10,000 whatever the box).
+    from 2,000 particles in a box that is not mostly air, and from 10,000 whatever the box;
+    where it takes Jacobi from 2,000 particles up, a failed solve is redone by ppe_solver
+    preconditioned by the V-cycle (set up only then) instead of by ppe_fallback: a collapsing
+    column 80 particles deep stalled Jacobi's BiCGSTAB and GMRES at 2e-5 where the V-cycle
+    converged in 21 iterations).
     Stabilizers (METHOD.md §6), each switchable: xsph / xsph_eps (free-surface particles only);
     dynamic_stabilizer / ds_distance (x d0) / ds_kappa / ds_mode: "velocity" keeps the DS
     correction in the particle velocity (Tsuruta et al.; the default); "contact" only moves the

@@ -215,14 +215,18 @@ def matvec(ppe: PPE, dtype=None):
     return apply
 
 
-def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None, multigrid=None):
+def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None, multigrid=None,
+          fallback_multigrid=None):
     """Solves the PPE in float64 (matrix-free, warm-started), Jacobi-preconditioned or, with
     ``multigrid`` = (grid, xi, zeta) (a ``jaxsph.multigrid.Grid`` and the computational
     positions (N,)), preconditioned by one aggregation V-cycle.
 
     With ``fallback`` (a krylov method) and ``accept``: a solve whose true residual exceeds
     ``accept`` (a BiCGSTAB breakdown or stagnation) is redone with the fallback method, started
-    from where the first stopped. Returns (SolveResult, used_fallback).
+    from where the first stopped; with ``fallback_multigrid`` (as ``multigrid``) the second solve
+    is instead ``method`` again, preconditioned by the V-cycle, whose set-up then runs only when
+    the first solve failed (a Jacobi solve can stall outright where the water is deep in
+    particles). Returns (SolveResult, used_fallback).
     """
     f64 = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
     unknown = ppe.unknown
@@ -231,20 +235,30 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None
     diag = jnp.where(unknown & (diag != 0), diag, 1.0)
     rhs = ppe.rhs.astype(f64)
     a = matvec(ppe, f64)
-    m = mt = lambda r: r / diag  # Jacobi: its own transpose
-    if multigrid is not None:
-        g, xi, zeta = multigrid
-        h = mg.setup(g, a64, unknown, diag, xi, zeta)
-        m = mg.preconditioner(g, h, a)
-        mt = lambda r: jax.linear_transpose(m, r)(r)[0]
-    go = lambda meth, x0: krylov.solve(a, rhs, x0, method=meth, precond=m, precond_t=mt, tol=tol,
-                                       maxiter=maxiter)
-    res = go(method, jnp.where(unknown, p_guess, 0.0).astype(f64))
+
+    def preconditioners(mgrid):
+        """(M, M^T): Jacobi (its own transpose) or, with mgrid, one V-cycle and its transpose."""
+        if mgrid is None:
+            m = lambda r: r / diag
+            return m, m
+        g, xi, zeta = mgrid
+        m = mg.preconditioner(g, mg.setup(g, a64, unknown, diag, xi, zeta), a)
+        return m, lambda r: jax.linear_transpose(m, r)(r)[0]
+
+    go = lambda meth, x0, pc: krylov.solve(a, rhs, x0, method=meth, precond=pc[0], precond_t=pc[1], tol=tol,
+                                           maxiter=maxiter)
+    first = preconditioners(multigrid)
+    res = go(method, jnp.where(unknown, p_guess, 0.0).astype(f64), first)
     used = jnp.zeros((), bool)
     if fallback is not None:
         used = ~(res.residual <= accept)  # NaN residual (breakdown) included
         start = jnp.where(jnp.isfinite(res.x), res.x, jnp.where(unknown, p_guess, 0.0).astype(f64))
-        second = lambda r: go(fallback, start)._replace(iterations=r.iterations,
-                                                       initial_residual=r.initial_residual)
+        if fallback_multigrid is None:
+            second = lambda r: go(fallback, start, first)._replace(iterations=r.iterations,
+                                                                  initial_residual=r.initial_residual)
+        else:  # the first method again, V-cycle-preconditioned (jax's GMRES stops on the
+            # preconditioned residual, which the V-cycle can shrink while the true one stays)
+            second = lambda r: go(method, start, preconditioners(fallback_multigrid))._replace(
+                iterations=r.iterations, initial_residual=r.initial_residual)
         res = jax.lax.cond(used, second, lambda r: r, res)
     return res._replace(x=jnp.where(unknown, res.x, ppe.known.astype(res.x.dtype))), used

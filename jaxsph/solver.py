@@ -65,15 +65,18 @@ def accept_threshold(config: Config, tol: float) -> float:
 def ppe_solver(config: Config):
     """solve(ppe, p_guess, xi, zeta) -> (SolveResult, used_fallback): the configured PPE solve
     (method, tolerance, fallback, preconditioner; the multigrid cells fixed by the box; "auto"
-    decides from the particle count, a static shape, when the step is traced)."""
+    decides from the particle count, a static shape, when the step is traced, and where it takes
+    Jacobi from AUTO_MIN_PARTICLES up, the fallback solve gets the V-cycle)."""
     cells = multigrid_cells(config) if config.ppe_precond != "jacobi" else None
 
     def solve(ppe, p_guess, xi, zeta, tol=None):
         use = cells is not None and (config.ppe_precond == "multigrid" or mg.worthwhile(cells, xi.shape[0]))
+        rescue = cells is not None and not use and xi.shape[0] >= mg.AUTO_MIN_PARTICLES  # "auto" chose Jacobi
         tol = config.ppe_tol if tol is None else tol
         return pressure.solve(ppe, p_guess, method=config.ppe_solver, tol=tol,
                               maxiter=config.ppe_maxiter, fallback=config.ppe_fallback,
-                              accept=accept_threshold(config, tol), multigrid=(cells, xi, zeta) if use else None)
+                              accept=accept_threshold(config, tol), multigrid=(cells, xi, zeta) if use else None,
+                              fallback_multigrid=(cells, xi, zeta) if rescue else None)
 
     return solve
 

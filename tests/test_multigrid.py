@@ -106,3 +106,22 @@ def test_unknown_preconditioner_is_refused_and_auto_picks_by_size():
     pick = lambda sc: mg.worthwhile(solver.multigrid_cells(sc.config), sc.state.xi.size)
     assert pick(scenes.hydrostatic(rsin=6.0, d0=1.0)) and not pick(scenes.hydrostatic(rsin=6.0, d0=2.5))
     assert not pick(scenes.cadam_bump(d0=0.1))
+
+
+def test_auto_rescues_a_failed_jacobi_solve_with_the_v_cycle():
+    """Where "auto" takes Jacobi (the CADAM flume at d0 = 0.1 m: 2,605 particles, mostly air),
+    a failed solve is redone by BiCGSTAB with the V-cycle: capped at 12 iterations, Jacobi's
+    BiCGSTAB from rest cannot converge (it needs ~40), and a second Jacobi BiCGSTAB from where it
+    stopped cannot either (the run with Jacobi forced stops); the V-cycle's converges."""
+    def two_steps(sc):
+        search = solver.search_for(sc.config)
+        nbrs = search.allocate(sc.state.xi, sc.state.zeta)
+        (s, _), info = solver.simulate_jit(sc.config, sc.params, sc.state, nbrs, 2)
+        return s, jax.tree.map(np.asarray, info)
+
+    capped = dict(d0=0.1, ppe_maxiter=12, ppe_fallback="bicgstab")
+    s, info = two_steps(scenes.cadam_bump(**capped))
+    assert int(s.status) == 0 and info["ppe_fallback"][0]
+    assert np.all(info["ppe_residual"] <= 1e-6)
+    s, info = two_steps(scenes.cadam_bump(ppe_precond="jacobi", **capped))
+    assert int(s.status) != 0 and info["ppe_fallback"][0]
