@@ -103,8 +103,9 @@ def test_bad_dambreak_input_names_the_field():
 def test_column_collapse_front_against_martin_moyce(tmp_path, report):
     """A column a wide and 2a high (a / d0 = 10) collapses on the dry bed: its surge front over
     T = t sqrt(2g/a) = 2-6.3 runs within 10 % of Martin & Moyce's (a = 2.25 in), and within 10 % of
-    their Z on average (frictionless SPH runs a few % ahead of the experiment); no particle crosses
-    a wall. The density-summation volume of the bulk dips 0.4-0.7 % as the surge thins (0.59 % here,
+    their Z on average (frictionless SPH runs a few % ahead of the experiment; at a / d0 = 40 the
+    resolved tongue runs +16 %, toward Ritter's frictionless tip: benchmarks/README.md "Surge
+    front"); no particle crosses a wall. The density-summation volume of the bulk dips 0.4-0.7 % as the surge thins (0.59 % here,
     0.71 % at a / d0 = 20: benchmarks/README.md "Surge front"), so this scene is held to 1 %, not
     the flumes' 0.5 %."""
     a = scenes.collapse.MM_WIDTH
