@@ -36,7 +36,7 @@ def test_sill_scene_volume_walls_and_gauges(sill_run, report):
     bed_g2 = np.asarray(sc.params.bathymetry.h(np.full(1, 492.5)))[0]
     assert np.allclose(g["G2"]["level"] - g["G2"]["depth"], bed_g2)
     report(f"dambreak_sill d0 = 1 cm, {T_SILL} s: volume drift {drift:.2e}; G3 pool depth "
-           f"{g['G3']['depth'][0]:.2f} cm (lattice: 2.0)")
+           f"{g['G3']['depth'][0]:.2f} cm (lattice: 3.0)")
     assert drift < 5e-3
     assert inside.all()
 
@@ -81,6 +81,16 @@ def test_cadam_data_and_gauge_metrics():
     assert m["nrmse"] == 0 and math.isclose(m["arrival_sim"], 2.1) and m["arrival_error"] == 0
     late = compare_gauge(t, np.where(t > 2.5, 0.3, 0.0), t, dep, 0.75)
     assert math.isclose(late["arrival_error"], 0.5 / 2.1) and late["nrmse"] > 0
+
+
+def test_a_level_pool_has_the_same_depth_in_every_column():
+    """The paper's 2.5 cm pool at d0 = 1 cm is a half-way depth: every column gets 3 particles
+    (it got 2 or 3 where the bed evaluated to +-1e-17, and the pool started out of balance)."""
+    sc = scenes.dambreak_sill(d0=1.0)
+    xi, zeta, kind = (np.asarray(a) for a in (sc.state.xi, sc.state.zeta, sc.state.kind))
+    pool = (kind == 0) & (xi > 495.0)
+    counts = np.bincount(np.floor(xi[pool]).astype(int) - 495)
+    assert counts.min() == counts.max() == 3
 
 
 def test_bad_dambreak_input_names_the_field():

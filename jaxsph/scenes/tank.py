@@ -40,7 +40,9 @@ def column_particles(width, wall_top, d0, layers, surface_fn, bathymetry, stretc
     """A closed tank whose lattice columns are filled up to a physical surface.
 
     Column c (centre xi_c) holds n_c = round(depth_c / d0) fluid particles, depth_c =
-    surface_fn(xi_c) - h(xi_c) (a column with depth below d0 / 2 stays dry). With ``stretch``
+    surface_fn(xi_c) - h(xi_c) (a column with depth below d0 / 2 stays dry; half-way depths round
+    up in every column alike, so that a bed evaluating to +-1e-17 cannot give a level pool columns
+    of n and n + 1 particles). With ``stretch``
     they are spaced uniformly to fill 0 < zeta < depth_c exactly: the initial physical surface is
     surface_fn, not a d0-jagged one (which would start grid-scale waves), spacing within
     d0 / (2 n_c) of d0. Without it they stay on the lattice: every particle holds exactly its
@@ -51,7 +53,7 @@ def column_particles(width, wall_top, d0, layers, surface_fn, bathymetry, stretc
     """
     xc = (np.arange(round(width / d0)) + 0.5) * d0
     depth = np.asarray(surface_fn(xc), float) - np.asarray(bathymetry.h(jnp.asarray(xc)))
-    n_col = np.maximum(np.round(depth / d0), 0)
+    n_col = np.maximum(np.floor(depth / d0 + 0.5 + 1e-9), 0)
     column_of = lambda x: np.clip((x / d0).astype(int), 0, n_col.size - 1)
     xi, zeta, kind = tank_particles(width, wall_top, d0, layers, lambda x, z: z < d0 * n_col[column_of(x)])
     if not stretch:
