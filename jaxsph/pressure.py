@@ -254,11 +254,11 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None
         used = ~(res.residual <= accept)  # NaN residual (breakdown) included
         start = jnp.where(jnp.isfinite(res.x), res.x, jnp.where(unknown, p_guess, 0.0).astype(f64))
         if fallback_multigrid is None:
-            second = lambda r: go(fallback, start, first)._replace(iterations=r.iterations,
-                                                                  initial_residual=r.initial_residual)
+            meth, pcs = fallback, lambda: first
         else:  # the first method again, V-cycle-preconditioned (jax's GMRES stops on the
             # preconditioned residual, which the V-cycle can shrink while the true one stays)
-            second = lambda r: go(method, start, preconditioners(fallback_multigrid))._replace(
-                iterations=r.iterations, initial_residual=r.initial_residual)
+            meth, pcs = method, lambda: preconditioners(fallback_multigrid)  # set up inside the branch
+        second = lambda r: go(meth, start, pcs())._replace(iterations=r.iterations,
+                                                          initial_residual=r.initial_residual)
         res = jax.lax.cond(used, second, lambda r: r, res)
     return res._replace(x=jnp.where(unknown, res.x, ppe.known.astype(res.x.dtype))), used

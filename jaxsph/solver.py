@@ -66,7 +66,7 @@ def ppe_solver(config: Config):
     """solve(ppe, p_guess, xi, zeta) -> (SolveResult, used_fallback): the configured PPE solve
     (method, tolerance, fallback, preconditioner; the multigrid cells fixed by the box; "auto"
     decides from the particle count, a static shape, when the step is traced, and where it takes
-    Jacobi from AUTO_MIN_PARTICLES up, the fallback solve gets the V-cycle)."""
+    Jacobi from AUTO_MIN_PARTICLES up, a failed solve is redone with the V-cycle)."""
     cells = multigrid_cells(config) if config.ppe_precond != "jacobi" else None
 
     def solve(ppe, p_guess, xi, zeta, tol=None):
