@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 from pathlib import Path
@@ -39,7 +38,7 @@ def run_point(n, scheme, adaptive, t_end_T, work: Path) -> dict:
     sc = collapse.column_collapse(d0=a / n, scheme=scheme, **extra)
     if adaptive:  # the bound: 4x the fixed step, as in the CADAM runs
         sc = sc._replace(params=sc.params._replace(dt=4.0 * sc.params.dt))
-    t_end = t_end_T * math.sqrt(a / (2.0 * 9.81))
+    t_end = t_end_T * collapse.time_scale(a)
     out = work / f"{tag}.h5"
     out.unlink(missing_ok=True)
     t0 = time.perf_counter()

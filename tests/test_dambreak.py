@@ -124,7 +124,7 @@ def test_column_collapse_front_against_martin_moyce(tmp_path, report):
     a = scenes.collapse.MM_WIDTH
     sc = scenes.column_collapse(d0=a / 10)
     out = tmp_path / "collapse.h5"
-    jaxsph.run(sc, t_end=6.35 * math.sqrt(a / (2 * 9.81)), out=out, chunk=200, progress=False)
+    jaxsph.run(sc, t_end=6.35 * scenes.collapse.time_scale(a), out=out, chunk=200, progress=False)
     T, Z = scenes.collapse.front_history(out, sc.config.d0, a)
     mm = scenes.surge_front_data()["Martin & Moyce 1952, a = 2.25 in"]
     m = scenes.collapse.compare_front(T, Z, mm["T"], mm["Z"])

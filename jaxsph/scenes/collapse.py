@@ -43,6 +43,11 @@ PARAMETERS = (
 )
 
 
+def time_scale(a, g=9.81) -> float:
+    """sqrt(a / (2 g)) [s]: the unit of the scaled time T = t sqrt(2 g / a) of the measured fronts."""
+    return math.sqrt(a / (2.0 * g))
+
+
 def column_collapse(a=MM_WIDTH, n2=2.0, d0=None, length=None, scheme="2nd-1st", dt=None, alpha=None, nu=1e-6,
                     g=9.81, rho0=1000.0, t_end=None, output_interval=None, dtype="float64", adaptive_dt=False,
                     xsph=True, dynamic_stabilizer=True, shifting=True, **config_overrides) -> Scene:
@@ -60,9 +65,9 @@ def column_collapse(a=MM_WIDTH, n2=2.0, d0=None, length=None, scheme="2nd-1st", 
     check_positive("length", length)
     if length < 2 * a:
         raise ValueError(f"length = {length} must be >= 2 a = {2 * a} (room for the surge)")
-    time_scale = math.sqrt(a / (2.0 * g))  # t = T time_scale
-    t_end = 9.0 * time_scale if t_end is None else t_end
-    output_interval = 0.25 * time_scale if output_interval is None else output_interval
+    unit = time_scale(a, g)  # t = T unit
+    t_end = 9.0 * unit if t_end is None else t_end
+    output_interval = 0.25 * unit if output_interval is None else output_interval
     check_positive("t_end", t_end)
     check_positive("output_interval", output_interval)
     height = n2 * a
@@ -121,7 +126,7 @@ def front_history(path, d0, a, g=9.81) -> tuple[np.ndarray, np.ndarray]:
     rows = []
     for name in io.snapshot_names(path):
         s = io.read_snapshot(path, name)
-        rows.append((float(s["t"]) * math.sqrt(2.0 * g / a), surge_front(s["x"], s["kind"], d0) / a))
+        rows.append((float(s["t"]) / time_scale(a, g), surge_front(s["x"], s["kind"], d0) / a))
     T, Z = np.array(rows).T
     return T, Z
 
