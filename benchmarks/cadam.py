@@ -13,14 +13,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import jaxsph  # noqa: E402
-from common import RESULTS, compile_estimate, write  # noqa: E402
+from common import RESULTS, run_resumable, write  # noqa: E402
 from jaxsph import io, scenes  # noqa: E402
 from jaxsph.scenes.dambreak import compare_gauge  # noqa: E402
 
@@ -38,29 +36,9 @@ def tag(scheme, d0, extra):
 
 
 def run_point(scheme, d0, t_end, work: Path, extra: dict) -> dict:
-    """Runs (or resumes) one CADAM case in ``work``; returns its sidecar metadata (wall time
-    accumulated over resumes, the compile estimate of the latest session)."""
-    work.mkdir(parents=True, exist_ok=True)
+    """Runs (or resumes) one CADAM case in ``work``; returns its sidecar metadata."""
     scene = scenes.cadam_bump(d0=d0, scheme=scheme, **extra)
-    name = tag(scheme, d0, extra)
-    h5, side = work / f"{name}.h5", work / f"{name}.json"
-    meta = json.loads(side.read_text()) if side.exists() else {"wall_s": 0.0}
-    resume = h5.exists() and len(io.snapshot_names(h5)) > 1
-    meta.update(scheme=scheme, d0=d0, extra=extra, particles=int(scene.state.xi.size),
-                fluid=int((np.asarray(scene.state.kind) == 0).sum()), dt=scene.params.dt,
-                adaptive_dt=scene.config.adaptive_dt, t_end=t_end)
-    if resume and float(io.read_snapshot(h5)["t"]) >= t_end - 1e-9:
-        return meta
-    t0, timings = time.perf_counter(), []
-    try:
-        jaxsph.run(scene, t_end, h5, resume=resume, chunk=200, timings=timings)
-        meta["diagnosis"] = "ok"
-    except jaxsph.SimulationError as e:
-        meta["diagnosis"] = str(e)
-    meta["wall_s"] += time.perf_counter() - t0
-    meta["compile_s"] = compile_estimate(timings)
-    side.write_text(json.dumps(meta, indent=2))
-    return meta
+    return run_resumable(scene, tag(scheme, d0, extra), t_end, work, scheme=scheme, d0=d0, extra=extra)
 
 
 def run(args):

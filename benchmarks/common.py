@@ -102,3 +102,32 @@ def alternate(scenes: dict, steps: int, repeats: int) -> dict:
                        us_per_particle_step=1e6 * min(c["times"]) / steps / c["scene"].state.xi.size,
                        compile_and_first_s=c["first"], ppe_iterations_mean=c["iterations"])
             for name, c in cases.items()}
+
+
+def run_resumable(scene, name: str, t_end: float, work: Path, chunk: int = 200, **meta) -> dict:
+    """Runs (or resumes) ``scene`` to ``t_end`` [s] into ``work/name.h5``; returns the sidecar
+    metadata ``work/name.json`` (``meta``, particle counts, dt, the diagnosis, the wall time
+    accumulated over resumes, the compile estimate of the latest session)."""
+    import numpy as np
+
+    import jaxsph
+    from jaxsph import io
+
+    work.mkdir(parents=True, exist_ok=True)
+    h5, side = work / f"{name}.h5", work / f"{name}.json"
+    info = json.loads(side.read_text()) if side.exists() else {"wall_s": 0.0}
+    resume = h5.exists() and len(io.snapshot_names(h5)) > 1
+    info.update(meta, particles=int(scene.state.xi.size), fluid=int((np.asarray(scene.state.kind) == 0).sum()),
+                dt=scene.params.dt, adaptive_dt=scene.config.adaptive_dt, t_end=t_end)
+    if resume and float(io.read_snapshot(h5)["t"]) >= t_end - 1e-9:
+        return info
+    t0, timings = time.perf_counter(), []
+    try:
+        jaxsph.run(scene, t_end, h5, resume=resume, chunk=chunk, timings=timings)
+        info["diagnosis"] = "ok"
+    except jaxsph.SimulationError as e:
+        info["diagnosis"] = str(e)
+    info["wall_s"] += time.perf_counter() - t0
+    info["compile_s"] = compile_estimate(timings)
+    side.write_text(json.dumps(info, indent=2))
+    return info

@@ -122,6 +122,15 @@ def test_dambreak_front_benchmark_smoke(tmp_path):
     res = json.loads((tmp_path / "dambreak_front_d2_t0.1.json").read_text())
     assert len(res["fronts"]) == 3 and res["fronts"][-1]["leading"] > 239.0
     assert res["fronts"][-1]["coherent"] <= res["fronts"][-1]["leading"]
+    run = lambda *a: subprocess.run([sys.executable, str(ROOT / "benchmarks" / "sill_flume.py"), *map(str, a)],
+                                    capture_output=True, text=True, timeout=600)
+    r = run("run", "--d0", "2.22", "--t-end", "0.05", "--work", tmp_path / "sill")
+    assert r.returncode == 0, r.stderr[-2000:]
+    r = run("report", "--work", tmp_path / "sill", "--results", tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    (m,) = json.loads((tmp_path / "sill_flume.json").read_text())["runs"]
+    assert m["diagnosis"] == "ok" and m["t_reached"] >= 0.05 - 1e-9 and set(m["gauges"]) == {"G1", "G2", "G3"}
+    assert abs(m["volume_drift"]) < 5e-3 and (tmp_path / "sill_flume_levels.png").exists()
 
 
 def test_surge_front_benchmark_smoke(tmp_path):
