@@ -20,10 +20,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import RESULTS, run_resumable, write  # noqa: E402
 from jaxsph import io, scenes  # noqa: E402
-from jaxsph.scenes.dambreak import arrival_time, front_celerity  # noqa: E402
+from jaxsph.scenes.dambreak import arrival_time, ritter_arrival  # noqa: E402
 
 H0 = 11.1  # the reservoir depth [cm] (scenes.dambreak_sill's h0)
-GATE = 239.0  # [cm]
+GATE, SILL_TOE = 239.0, 400.0  # [cm]
 SCHEMES = ("0th-0th", "2nd-1st")
 WINDOWS = ((5.0, 15.0), (15.0, 30.0), (30.0, 45.0))  # [s] for the wave-decay figure
 SURFACE_TIMES = (1.0, 2.0, 4.0, 8.0, 16.0, 45.0)  # [s] for the free-surface figure
@@ -38,21 +38,24 @@ def run(args):
     run_resumable(scene, tag(args.scheme, args.d0), args.t_end, Path(args.work), scheme=args.scheme, d0=args.d0)
 
 
-def gauge_metrics(g) -> dict:
-    """Per gauge: first arrival (0.02 H0 above the initial depth) and its error on Ritter's front
-    2 sqrt(g H0) from the gate; the level's standard deviation in each of WINDOWS (how much the
-    waves have decayed) and its mean over the last 5 s covered."""
-    c0 = front_celerity(980.0, H0)
+def gauge_metrics(g, d0) -> dict:
+    """Per gauge: the first rise of 0.02 H0 and of d0 / 2 above the initial depth, and for gauges
+    before the sill (dry bed from the gate) the time Ritter's solution reaches each depth there
+    (``ritter_arrival``; the 0.02 H0 rise is mostly single tip particles, d0 / 2 a film half a
+    particle thick); the level's standard deviation in each of WINDOWS (how much the waves have
+    decayed) and its mean over the last 5 s covered."""
     out = {}
     for n, r in g.items():
         t, level = r["t"], r["level"]
-        arrival = arrival_time(t, r["depth"], 0.02 * H0)
-        ritter = (r["x"] - GATE) / c0 if r["x"] > GATE else None
+        arrivals = {}
+        for key, depth in (("0.02H0", 0.02 * H0), ("d0/2", 0.5 * d0)):
+            a = arrival_time(t, r["depth"], depth)
+            ritter = ritter_arrival(r["x"] - GATE, depth, 980.0, H0) if GATE < r["x"] < SILL_TOE else None
+            arrivals[key] = dict(depth=depth, t=a, ritter=ritter, error=(a / ritter - 1) if ritter else None)
         std = {f"{a:g}-{b:g}": float(level[(t >= a) & (t < b)].std()) for a, b in WINDOWS
                if t[-1] >= b - 1e-6}
         late = t >= t[-1] - 5.0
-        out[n] = dict(x=r["x"], arrival=arrival, arrival_error=(arrival / ritter - 1) if ritter else None,
-                      level_std=std, final_level=float(level[late].mean()))
+        out[n] = dict(x=r["x"], arrival=arrivals, level_std=std, final_level=float(level[late].mean()))
     return out
 
 
@@ -87,7 +90,9 @@ def level_figure(plt, rows, path):
     for i, n in enumerate(names):
         x = next(g[n]["x"] for _, g in rows)
         axes[i, 0].set_ylabel(f"{n} (x = {x:g} cm)\nwater level [cm]")
-    axes[0, 0].legend(fontsize=7)
+    for ax in axes[0]:
+        if ax.lines:
+            ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -143,7 +148,7 @@ def report(args):
                     ppe_iterations_mean=float(d["ppe_iterations"].mean()),
                     volume_drift=float(d["fluid_volume"][-1] / d["fluid_volume"][0] - 1),
                     us_per_particle_step=1e6 * meta["wall_s"] / (int(d["step"][-1]) * meta["particles"]),
-                    gauges=gauge_metrics(g))
+                    gauges=gauge_metrics(g, meta["d0"]))
         rows.append((meta, g))
     out.mkdir(parents=True, exist_ok=True)
     level_figure(plt, rows, out / "sill_flume_levels.png")
@@ -154,8 +159,9 @@ def report(args):
         print(m["name"], f"t {m['t_reached']:.2f} s, {m['steps']} steps, wall {m['wall_s']:.0f} s,",
               f"volume {m['volume_drift']:+.1e}, {m['diagnosis'][:60]}")
         for n, v in m["gauges"].items():
-            print("  ", n, f"arrival {v['arrival']:.3f} s ({v['arrival_error']:+.1%} on Ritter)" if v["arrival_error"]
-                  is not None else f"arrival {v['arrival']:.3f} s", "std", {k: round(s, 3) for k, s in v["level_std"].items()},
+            arr = ", ".join(f"{k} at {a['t']:.3f} s" + (f" (Ritter {a['ritter']:.3f} s, {a['error']:+.1%})"
+                                                         if a["ritter"] else "") for k, a in v["arrival"].items())
+            print("  ", n, arr, "std", {k: round(s, 3) for k, s in v["level_std"].items()},
                   f"final {v['final_level']:.2f} cm")
     for c in change:
         print("change", c["scheme"], c["d0"], {n: round(v, 4) for n, v in c["rms_change"].items()})

@@ -6,7 +6,7 @@ import pytest
 
 import jaxsph
 from jaxsph import io, scenes
-from jaxsph.scenes.dambreak import arrival_time, compare_gauge, front_celerity
+from jaxsph.scenes.dambreak import arrival_time, compare_gauge, front_celerity, ritter_arrival
 
 
 T_SILL = 1.0
@@ -84,6 +84,17 @@ def test_cadam_data_and_gauge_metrics():
     assert m["nrmse"] == 0 and math.isclose(m["arrival_sim"], 2.1) and m["arrival_error"] == 0
     late = compare_gauge(t, np.where(t > 2.5, 0.3, 0.0), t, dep, 0.75)
     assert math.isclose(late["arrival_error"], 0.5 / 2.1) and late["nrmse"] > 0
+
+
+def test_ritter_arrival_inverts_ritters_profile():
+    g, h0, x = 980.0, 11.1, 154.5
+    assert math.isclose(ritter_arrival(x, 0.0, g, h0), x / front_celerity(g, h0))
+    for depth in (0.222, 1.0, 4.0):
+        t = ritter_arrival(x, depth, g, h0)
+        c0 = math.sqrt(g * h0)
+        assert math.isclose((2 * c0 - x / t) ** 2 / (9 * g), depth, rel_tol=1e-12)  # Ritter's h(x, t)
+    with pytest.raises(ValueError, match="depth must be in"):
+        ritter_arrival(x, 5.0, g, h0)
 
 
 def test_a_level_pool_has_the_same_depth_in_every_column():

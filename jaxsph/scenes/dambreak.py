@@ -154,6 +154,15 @@ def front_celerity(g, h0):
     return 2.0 * math.sqrt(g * h0)
 
 
+def ritter_arrival(distance, depth, g, h0):
+    """Time [s] at which Ritter's dry-bed solution h = (2 c0 - x/t)^2 / (9 g), c0 = sqrt(g H0),
+    first reaches ``depth`` at ``distance`` downstream of the gate: distance / (2 c0 - 3 sqrt(g depth));
+    depth -> 0 gives the tip, distance / (2 c0). Valid for 0 <= depth < 4 H0 / 9 (the gate depth)."""
+    if not 0.0 <= depth < 4.0 * h0 / 9.0:
+        raise ValueError(f"depth must be in [0, 4 H0 / 9) = [0, {4 * h0 / 9:g}), got {depth!r}")
+    return distance / (2.0 * math.sqrt(g * h0) - 3.0 * math.sqrt(g * depth))
+
+
 def arrival_time(t, depth, threshold, base=None):
     """First time [s] the depth rises ``threshold`` above its initial value (``base``); NaN if never."""
     t, depth = np.asarray(t, float), np.asarray(depth, float)
