@@ -98,7 +98,7 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
         return jnp.mean((info["gauges"] - obs) ** 2) / depth_scale**2 * 1e4
 
     loss = inverse.simulation_loss(sc, steps, make_bed, misfit)
-    head = dict(case=case, small=args.small, d0=sc.config.d0, t_record=args.t_record, steps=steps,
+    head = dict(case=case, optimizer=args.optimizer, small=args.small, d0=sc.config.d0, t_record=args.t_record, steps=steps,
                 gauges=[list(g) for g in sc.config.gauges],
                 extra_config=json.loads(args.extra) if args.extra else {},
                 particles=int(sc.state.xi.size), frozen_ds=args.frozen_ds, max_cond=sc.config.max_cond,
@@ -107,7 +107,7 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
     if args.check_only:
         return dict(head, gradient_check=check)
     t0 = time.perf_counter()
-    res = inverse.fit(loss, theta0, optimizer="adam", learning_rate=args.lr or 0.1, iterations=args.iterations,
+    res = inverse.fit(loss, theta0, optimizer=args.optimizer, learning_rate=args.lr or 0.1, iterations=args.iterations,
                       bounds=bounds, progress=True)
     wall = time.perf_counter() - t0
     rel = lambda t: {"height": abs(t["height"] - truth["height"]) / truth["height"],
@@ -165,7 +165,8 @@ def tag_of(args) -> str:
             + (f"_t{args.t_record:g}" if args.t_record != 1.0 else "") + ("_frozen_ds" if args.frozen_ds else "")
             + (f"_cond{args.max_cond:g}" if args.max_cond else "") + (f"_fsw{args.fs_width:g}" if args.fs_width is not None else "")
             + (f"_gauges{args.gauge_x[0]:g}-{args.gauge_x[1]:g}" if tuple(args.gauge_x) != (30.0, 36.0) else "")
-            + (f"_{args.extra_tag}" if args.extra_tag else "") + ("_check" if args.check_only else ""))
+            + (f"_{args.extra_tag}" if args.extra_tag else "") + ("_lbfgs" if args.optimizer == "lbfgs" else "")
+            + ("_check" if args.check_only else ""))
 
 
 def _plot_fit(args, out, sc, make_bed, rec, obs, theta0, th, truth, x_range):
@@ -211,7 +212,7 @@ def spline_case(args):
                                        capacity_factor=3.0)
         t0 = time.perf_counter()
         try:
-            res = inverse.fit(loss, jnp.zeros(7), optimizer="adam", learning_rate=args.lr or 0.1,
+            res = inverse.fit(loss, jnp.zeros(7), optimizer=args.optimizer, learning_rate=args.lr or 0.1,
                               iterations=args.iterations, bounds=(-4.0, 4.0), progress=True)
         except inverse.FitError as e:
             if e.partial is None:
@@ -235,6 +236,8 @@ def main():
     ap.add_argument("case", choices=("sill", "wave", "spline"))
     ap.add_argument("--iterations", type=int, default=50)
     ap.add_argument("--lr", type=float, default=None)
+    ap.add_argument("--optimizer", choices=("adam", "lbfgs"), default="adam",
+                    help="(a, a'): optax Adam (learning rate --lr) or L-BFGS (zoom line search)")
     ap.add_argument("--small", action="store_true")
     ap.add_argument("--steps", type=int, default=300, help="(b): steps of each run (dt 2e-3 s)")
     ap.add_argument("--gauges", type=int, nargs="+", default=[2, 4, 8], help="(b): gauge counts")
