@@ -103,6 +103,8 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
                 extra_config=json.loads(args.extra) if args.extra else {},
                 particles=int(sc.state.xi.size), frozen_ds=args.frozen_ds, max_cond=sc.config.max_cond,
                 free_surface_width=sc.config.free_surface_width, **extra)
+    if args.scan:
+        return dict(head, truth=truth, start=theta0, scan=_scan(args, loss, truth, theta0, bounds))
     check = None if args.small else _fd_check(loss, theta0, ("height", "shift"), args.fd_eps)  # the smoke size skips it
     if args.check_only:
         return dict(head, gradient_check=check)
@@ -121,6 +123,37 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
                target_met=first_within is not None and first_within <= 50)
     _plot_fit(args, out, sc, make_bed, record, obs, theta0, th, truth, x_range)
     return out
+
+
+def _scan(args, loss, truth, theta0, bounds):
+    """The loss on a grid of (height, shift) (--scan NH NS: NH heights over truth +-1/3, NS shifts
+    over the bounds' inner 5/6), its contour plot, and the grid's lowest points."""
+    nh, ns = args.scan
+    heights = np.linspace(truth["height"] * 2 / 3, truth["height"] * 4 / 3, nh)
+    shifts = np.linspace(*(5 / 6 * np.asarray(bounds["shift"])), ns)
+    f = jax.jit(lambda t: loss(t)[0])
+    grid = np.array([[float(f({"height": jnp.asarray(h), "shift": jnp.asarray(c)})) for c in shifts] for h in heights])
+    order = np.argsort(grid, axis=None)[:5]
+    lowest = [{"height": float(heights[i // ns]), "shift": float(shifts[i % ns]), "loss": float(grid.flat[i])}
+              for i in order]
+    print("scan lowest", lowest, flush=True)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    cs = ax.contourf(shifts, heights, np.log10(np.maximum(grid, 1e-6)), 20, cmap="viridis")
+    fig.colorbar(cs, label="log10 loss")
+    ax.plot(truth["shift"], truth["height"], "w*", ms=12, label="truth")
+    ax.plot(theta0["shift"], theta0["height"], "r^", ms=8, label="start")
+    ax.set_xlabel("sill shift [cm]"); ax.set_ylabel("sill height [cm]")
+    ax.set_title(f"gauges at {args.gauge_x[0]:g}, {args.gauge_x[1]:g} cm; {args.t_record:g} s records", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(Path(args.results) / f"inverse_{args.case}{tag_of(args)}.png", dpi=110)
+    plt.close(fig)
+    return {"heights": heights.tolist(), "shifts": shifts.tolist(), "loss": grid.tolist(), "lowest": lowest}
 
 
 def _recorder(observe, truth):
@@ -166,7 +199,7 @@ def tag_of(args) -> str:
             + (f"_cond{args.max_cond:g}" if args.max_cond else "") + (f"_fsw{args.fs_width:g}" if args.fs_width is not None else "")
             + (f"_gauges{args.gauge_x[0]:g}-{args.gauge_x[1]:g}" if tuple(args.gauge_x) != (30.0, 36.0) else "")
             + (f"_{args.extra_tag}" if args.extra_tag else "") + ("_lbfgs" if args.optimizer == "lbfgs" else "")
-            + ("_check" if args.check_only else ""))
+            + ("_check" if args.check_only else "") + ("_scan" if args.scan else ""))
 
 
 def _plot_fit(args, out, sc, make_bed, rec, obs, theta0, th, truth, x_range):
@@ -255,6 +288,8 @@ def main():
                     help="(a'): the two gauges' x [cm] (default 30 and 36, downstream of the sill)")
     ap.add_argument("--fd-eps", type=float, nargs="+", default=[1e-6], help="(a): central-difference steps")
     ap.add_argument("--check-only", action="store_true", help="(a): the gradient check, no fit")
+    ap.add_argument("--scan", type=int, nargs=2, default=None, metavar=("NH", "NS"),
+                    help="(a, a'): the loss on an NH x NS grid of (height, shift) instead of a fit")
     ap.add_argument("--extra", default="", help="JSON of further Config options for the scenes, e.g. jaxsph.STILL_WATER's")
     ap.add_argument("--extra-tag", default="", help="suffix naming the --extra set in the results file")
     ap.add_argument("--results", type=Path, default=RESULTS)
