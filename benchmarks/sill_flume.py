@@ -23,7 +23,8 @@ from jaxsph import io, scenes  # noqa: E402
 from jaxsph.scenes.dambreak import arrival_time, ritter_arrival  # noqa: E402
 
 H0 = 11.1  # the reservoir depth [cm] (scenes.dambreak_sill's h0)
-GATE, SILL_TOE = 239.0, 400.0  # [cm]
+GATE, SILL_TOE, CREST = 239.0, 400.0, 445.0  # [cm]
+CREST_TIMES = (5.0, 12.0, 45.0)  # [s]
 SCHEMES = ("0th-0th", "2nd-1st")
 WINDOWS = ((5.0, 15.0), (15.0, 30.0), (30.0, 45.0))  # [s] for the wave-decay figure
 SURFACE_TIMES = (1.0, 2.0, 4.0, 8.0, 16.0, 45.0)  # [s] for the free-surface figure
@@ -56,6 +57,20 @@ def gauge_metrics(g, d0) -> dict:
                if t[-1] >= b - 1e-6}
         late = t >= t[-1] - 5.0
         out[n] = dict(x=r["x"], arrival=arrivals, level_std=std, final_level=float(level[late].mean()))
+    return out
+
+
+def beyond_crest(h5, times=CREST_TIMES) -> dict:
+    """{t: fraction of the fluid particles beyond the sill's crest (x > 445 cm)} at the snapshots
+    nearest each of ``times`` covered: how much of the reservoir the flow has carried over."""
+    names = io.snapshot_names(h5)
+    ts = np.asarray([float(io.read_snapshot(h5, n)["t"]) for n in names])
+    out = {}
+    for t in times:
+        if ts[-1] >= t - 1e-6:
+            snap = io.read_snapshot(h5, names[int(np.argmin(np.abs(ts - t)))])
+            fluid = snap["kind"] == 0
+            out[f"{t:g}"] = float(np.mean(snap["x"][fluid] > CREST))
     return out
 
 
@@ -148,7 +163,7 @@ def report(args):
                     ppe_iterations_mean=float(d["ppe_iterations"].mean()),
                     volume_drift=float(d["fluid_volume"][-1] / d["fluid_volume"][0] - 1),
                     us_per_particle_step=1e6 * meta["wall_s"] / (int(d["step"][-1]) * meta["particles"]),
-                    gauges=gauge_metrics(g, meta["d0"]))
+                    gauges=gauge_metrics(g, meta["d0"]), beyond_crest=beyond_crest(h5))
         rows.append((meta, g))
     out.mkdir(parents=True, exist_ok=True)
     level_figure(plt, rows, out / "sill_flume_levels.png")
@@ -157,7 +172,7 @@ def report(args):
     path = write("sill_flume", {"runs": [m for m, _ in rows], "resolution_change": change}, out)
     for m, _ in rows:
         print(m["name"], f"t {m['t_reached']:.2f} s, {m['steps']} steps, wall {m['wall_s']:.0f} s,",
-              f"volume {m['volume_drift']:+.1e}, {m['diagnosis'][:60]}")
+              f"volume {m['volume_drift']:+.1e}, {m['diagnosis'][:60]}, beyond the crest {m['beyond_crest']}")
         for n, v in m["gauges"].items():
             arr = ", ".join(f"{k} at {a['t']:.3f} s" + (f" (Ritter {a['ritter']:.3f} s, {a['error']:+.1%})"
                                                          if a["ritter"] else "") for k, a in v["arrival"].items())
