@@ -103,8 +103,18 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
                 extra_config=json.loads(args.extra) if args.extra else {},
                 particles=int(sc.state.xi.size), frozen_ds=args.frozen_ds, max_cond=sc.config.max_cond,
                 free_surface_width=sc.config.free_surface_width, **extra)
-    if args.scan:
-        return dict(head, truth=truth, start=theta0, scan=_scan(args, loss, truth, theta0, bounds))
+    if args.scan:  # the landscape around the truth (the grid holds it)
+        nh, ns = args.scan
+        heights = np.linspace(truth["height"] * 2 / 3, truth["height"] * 4 / 3, nh)
+        shifts = np.linspace(*(5 / 6 * np.asarray(bounds["shift"])), ns)
+        return dict(head, truth=truth, start=theta0, scan=_scan(args, loss, truth, theta0, heights, shifts))
+    scan = None
+    if args.scan_start:  # a grid over the bounds' interior (not holding the truth), the fit from its best point
+        nh, ns = args.scan_start
+        heights, shifts = (np.linspace(*bounds[n], k + 2)[1:-1] for n, k in (("height", nh), ("shift", ns)))
+        scan = _scan(args, loss, truth, theta0, heights, shifts)
+        theta0 = {k: scan["lowest"][0][k] for k in ("height", "shift")}
+        print("fit starts from the grid's best point", theta0, flush=True)
     check = None if args.small else _fd_check(loss, theta0, ("height", "shift"), args.fd_eps)  # the smoke size skips it
     if args.check_only:
         return dict(head, gradient_check=check)
@@ -120,22 +130,20 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
     out = dict(head, truth=truth, start=theta0, fitted=th, relative_error=rel(th),
                first_iteration_within_2pct=first_within, loss=res.loss.tolist(), thetas=hist, wall_s=wall,
                s_per_iteration=wall / max(res.iterations, 1), gradient_check=check,
-               target_met=first_within is not None and first_within <= 50)
+               target_met=first_within is not None and first_within <= 50, scan=scan)
     _plot_fit(args, out, sc, make_bed, record, obs, theta0, th, truth, x_range)
     return out
 
 
-def _scan(args, loss, truth, theta0, bounds):
-    """The loss on a grid of (height, shift) (--scan NH NS: NH heights over truth +-1/3, NS shifts
-    over the bounds' inner 5/6), its contour plot, and the grid's lowest points."""
-    nh, ns = args.scan
-    heights = np.linspace(truth["height"] * 2 / 3, truth["height"] * 4 / 3, nh)
-    shifts = np.linspace(*(5 / 6 * np.asarray(bounds["shift"])), ns)
-    f = jax.jit(lambda t: loss(t)[0])
-    grid = np.array([[float(f({"height": jnp.asarray(h), "shift": jnp.asarray(c)})) for c in shifts] for h in heights])
+def _scan(args, loss, truth, theta0, heights, shifts):
+    """The loss on the grid heights x shifts (``inverse.grid_search``), its contour plot (with
+    the truth and the start), and the grid's five lowest points."""
+    t0 = time.perf_counter()
+    _, grid = inverse.grid_search(loss, {"height": heights, "shift": shifts})
+    wall = time.perf_counter() - t0
     order = np.argsort(grid, axis=None)[:5]
-    lowest = [{"height": float(heights[i // ns]), "shift": float(shifts[i % ns]), "loss": float(grid.flat[i])}
-              for i in order]
+    lowest = [{"height": float(heights[i // len(shifts)]), "shift": float(shifts[i % len(shifts)]),
+               "loss": float(grid.flat[i])} for i in order]
     print("scan lowest", lowest, flush=True)
     import matplotlib
 
@@ -151,9 +159,10 @@ def _scan(args, loss, truth, theta0, bounds):
     ax.set_title(f"gauges at {args.gauge_x[0]:g}, {args.gauge_x[1]:g} cm; {args.t_record:g} s records", fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(Path(args.results) / f"inverse_{args.case}{tag_of(args)}.png", dpi=110)
+    fig.savefig(Path(args.results) / f"inverse_{args.case}{tag_of(args)}{'_grid' if args.scan_start else ''}.png", dpi=110)
     plt.close(fig)
-    return {"heights": heights.tolist(), "shifts": shifts.tolist(), "loss": grid.tolist(), "lowest": lowest}
+    return {"heights": np.asarray(heights).tolist(), "shifts": np.asarray(shifts).tolist(), "loss": grid.tolist(),
+            "lowest": lowest, "evaluations": int(grid.size), "wall_s": wall}
 
 
 def _recorder(observe, truth):
@@ -199,7 +208,8 @@ def tag_of(args) -> str:
             + (f"_cond{args.max_cond:g}" if args.max_cond else "") + (f"_fsw{args.fs_width:g}" if args.fs_width is not None else "")
             + (f"_gauges{args.gauge_x[0]:g}-{args.gauge_x[1]:g}" if tuple(args.gauge_x) != (30.0, 36.0) else "")
             + (f"_{args.extra_tag}" if args.extra_tag else "") + ("_lbfgs" if args.optimizer == "lbfgs" else "")
-            + ("_check" if args.check_only else "") + ("_scan" if args.scan else ""))
+            + ("_check" if args.check_only else "") + ("_scan" if args.scan else "")
+            + (f"_scanstart{args.scan_start[0]}x{args.scan_start[1]}" if args.scan_start else ""))
 
 
 def _plot_fit(args, out, sc, make_bed, rec, obs, theta0, th, truth, x_range):
@@ -290,6 +300,8 @@ def main():
     ap.add_argument("--check-only", action="store_true", help="(a): the gradient check, no fit")
     ap.add_argument("--scan", type=int, nargs=2, default=None, metavar=("NH", "NS"),
                     help="(a, a'): the loss on an NH x NS grid of (height, shift) instead of a fit")
+    ap.add_argument("--scan-start", type=int, nargs=2, default=None, metavar=("NH", "NS"),
+                    help="(a, a'): start the fit from the best point of an NH x NS grid over the bounds")
     ap.add_argument("--extra", default="", help="JSON of further Config options for the scenes, e.g. jaxsph.STILL_WATER's")
     ap.add_argument("--extra-tag", default="", help="suffix naming the --extra set in the results file")
     ap.add_argument("--results", type=Path, default=RESULTS)

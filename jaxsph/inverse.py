@@ -10,6 +10,8 @@ Two pieces:
 * ``fit(loss, theta0, ...)``: Adam or L-BFGS (optax) on theta, with box bounds by a smooth
   reparametrization theta = lo + (hi - lo) sigmoid(z) (the optimizer never sees an
   out-of-range bed), returning the loss and parameter history.
+* ``grid_search(loss, axes)``: the loss on a grid of a few parameters (forward runs only), to
+  start ``fit`` in the right basin where the loss has several minima.
 
 A run that fails inside the loss (NaN, neighbor overflow, an unconverged PPE, a particle
 outside the box: ``aux["status"]``), a NaN loss or gradient, or parameters that the user's
@@ -191,6 +193,27 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
         updates, opt_state = update(g, opt_state, z, value)
         z = optax.apply_updates(z, updates)
     return FitResult(thetas[-1], np.asarray(history), thetas, np.asarray(gnorms), time.perf_counter() - t0, k)
+
+
+def grid_search(loss: Callable, axes: dict, fixed: dict | None = None):
+    """Evaluates loss(theta) -> (value, aux) on the tensor grid of ``axes`` ({name: 1D values}),
+    theta = {**fixed, name: value, ...}; a run that fails (``aux["status"]`` set) or a non-finite
+    loss counts as +inf. Returns (the lowest grid point as theta, the values (n_0, n_1, ...)).
+    For a few parameters whose loss has several minima: a start for ``fit`` in the right basin
+    (each point costs one forward run, no gradient)."""
+    names = list(axes)
+    values = [np.asarray(axes[n], float) for n in names]
+    if any(v.ndim != 1 or v.size == 0 for v in values):
+        raise ValueError(f"axes must map names to non-empty 1D arrays, got shapes {[v.shape for v in values]}")
+    f = jax.jit(loss)
+    fixed = {} if fixed is None else dict(fixed)
+    grid = np.empty([v.size for v in values])
+    for idx in np.ndindex(*grid.shape):
+        value, aux = f({**fixed, **{n: jnp.asarray(v[i]) for n, v, i in zip(names, values, idx)}})
+        value = float(value)
+        grid[idx] = value if np.isfinite(value) and not int(aux["status"]) else np.inf
+    best = np.unravel_index(np.argmin(grid), grid.shape)
+    return {**fixed, **{n: float(v[i]) for n, v, i in zip(names, values, best)}}, grid
 
 
 def tikhonov(theta, prior, weight):

@@ -51,3 +51,16 @@ def test_every_failure_stops_with_a_named_cause():
         inverse.fit(quadratic(jnp.zeros(2)), theta0, bounds={"a": (0.5, 1.0), "b": None})
     with pytest.raises(ValueError, match="optimizer"):
         inverse.fit(quadratic(jnp.zeros(2)), theta0, optimizer="sgd")
+
+
+def test_grid_search_finds_the_basin_and_skips_failed_runs():
+    def loss(th):  # two minima; the run "fails" where a > 0.9
+        a, b = th["a"], th["b"]
+        value = (a**2 - 0.25) ** 2 + 0.1 * (a - 0.5) ** 2 + (b - th["c"]) ** 2
+        return value - 10.0 * (a > 0.9), {"status": jnp.where(a > 0.9, st.NAN, 0).astype(jnp.int32)}
+
+    best, grid = inverse.grid_search(loss, {"a": np.linspace(-1, 1, 11), "b": [0.0, 1.0, 2.0]}, fixed={"c": 1.0})
+    assert grid.shape == (11, 3) and np.isinf(grid[-1]).all() and np.isfinite(grid[:-1]).all()
+    assert best["c"] == 1.0 and best["b"] == 1.0 and abs(best["a"] - 0.4) < 1e-12  # the global basin, not a = -0.5
+    with pytest.raises(ValueError, match="non-empty 1D"):
+        inverse.grid_search(loss, {"a": []})
