@@ -44,7 +44,7 @@ def gauge_metrics(g, d0) -> dict:
     before the sill (dry bed from the gate) the time Ritter's solution reaches each depth there
     (``ritter_arrival``; the 0.02 H0 rise is mostly single tip particles, d0 / 2 a film half a
     particle thick); the level's standard deviation in each of WINDOWS (how much the waves have
-    decayed) and its mean over the last 5 s covered."""
+    decayed) and mean, and its mean over the last 5 s covered."""
     out = {}
     for n, r in g.items():
         t, level = r["t"], r["level"]
@@ -53,10 +53,10 @@ def gauge_metrics(g, d0) -> dict:
             a = arrival_time(t, r["depth"], depth)
             ritter = ritter_arrival(r["x"] - GATE, depth, 980.0, H0) if GATE < r["x"] < SILL_TOE else None
             arrivals[key] = dict(depth=depth, t=a, ritter=ritter, error=(a / ritter - 1) if ritter else None)
-        std = {f"{a:g}-{b:g}": float(level[(t >= a) & (t < b)].std()) for a, b in WINDOWS
-               if t[-1] >= b - 1e-6}
+        inside = {f"{a:g}-{b:g}": level[(t >= a) & (t < b)] for a, b in WINDOWS if t[-1] >= b - 1e-6}
         late = t >= t[-1] - 5.0
-        out[n] = dict(x=r["x"], arrival=arrivals, level_std=std, final_level=float(level[late].mean()))
+        out[n] = dict(x=r["x"], arrival=arrivals, level_std={k: float(v.std()) for k, v in inside.items()},
+                      level_mean={k: float(v.mean()) for k, v in inside.items()}, final_level=float(level[late].mean()))
     return out
 
 
@@ -76,7 +76,9 @@ def beyond_crest(h5, times=CREST_TIMES) -> dict:
 
 def resolution_change(rows) -> list:
     """For each scheme and each pair of resolutions run to a common time: the RMS difference of
-    each gauge's level record between them / H0 (the paper: smaller for 2nd-1st)."""
+    each gauge's level record between them / H0 (the paper: smaller for 2nd-1st), the change of
+    each window's mean level / H0 (finer minus coarser; the wave phases left out) and of the
+    fraction carried beyond the crest."""
     out = []
     for scheme in SCHEMES:
         runs = sorted(((m, g) for m, g in rows if m["scheme"] == scheme), key=lambda mg: -mg[0]["d0"])
@@ -88,7 +90,12 @@ def resolution_change(rows) -> list:
                     t = ga[n]["t"][ga[n]["t"] <= t_hi]
                     diff = np.interp(t, gb[n]["t"], gb[n]["level"]) - ga[n]["level"][: t.size]
                     rms[n] = float(np.sqrt(np.mean(diff**2)) / H0)
-                out.append(dict(scheme=scheme, d0=[ma["d0"], mb["d0"]], t_compared=t_hi, rms_change=rms))
+                ka, kb = ma["gauges"], mb["gauges"]
+                mean = {n: {w: (kb[n]["level_mean"][w] - ka[n]["level_mean"][w]) / H0 for w in ka[n]["level_mean"]
+                            if w in kb[n]["level_mean"]} for n in ka}
+                crest = {t: mb["beyond_crest"][t] - ma["beyond_crest"][t] for t in ma["beyond_crest"] if t in mb["beyond_crest"]}
+                out.append(dict(scheme=scheme, d0=[ma["d0"], mb["d0"]], t_compared=t_hi, rms_change=rms,
+                                window_mean_change=mean, beyond_crest_change=crest))
     return out
 
 
@@ -179,7 +186,9 @@ def report(args):
             print("  ", n, arr, "std", {k: round(s, 3) for k, s in v["level_std"].items()},
                   f"final {v['final_level']:.2f} cm")
     for c in change:
-        print("change", c["scheme"], c["d0"], {n: round(v, 4) for n, v in c["rms_change"].items()})
+        print("change", c["scheme"], c["d0"], {n: round(v, 4) for n, v in c["rms_change"].items()},
+              "window means", {n: {w: round(v, 3) for w, v in m.items()} for n, m in c["window_mean_change"].items()},
+              "beyond crest", {t: round(v, 3) for t, v in c["beyond_crest_change"].items()})
     print(path)
 
 
