@@ -112,6 +112,8 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
     if args.scan_start:  # a grid over the bounds' interior (not holding the truth), the fit from its best point
         nh, ns = args.scan_start
         heights, shifts = (np.linspace(*bounds[n], k + 2)[1:-1] for n, k in (("height", nh), ("shift", ns)))
+        if np.isclose(heights, truth["height"]).any() and np.isclose(shifts, truth["shift"]).any():
+            raise SystemExit(f"--scan-start {nh} {ns}: the grid holds the true bed; pick other sizes")
         scan = _scan(args, loss, truth, theta0, heights, shifts)
         theta0 = {k: scan["lowest"][0][k] for k in ("height", "shift")}
         print("fit starts from the grid's best point", theta0, flush=True)
