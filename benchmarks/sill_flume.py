@@ -60,15 +60,19 @@ def gauge_metrics(g, d0) -> dict:
     return out
 
 
+def snapshots_near(h5, times) -> dict:
+    """{t: the snapshot nearest t, or None where the run has not reached t}."""
+    names, ts = io.snapshot_times(h5)
+    return {t: io.read_snapshot(h5, names[int(np.argmin(np.abs(ts - t)))]) if ts[-1] >= t - 1e-6 else None
+            for t in times}
+
+
 def beyond_crest(h5, times=CREST_TIMES) -> dict:
     """{t: fraction of the fluid particles beyond the sill's crest (x > 445 cm)} at the snapshots
     nearest each of ``times`` covered: how much of the reservoir the flow has carried over."""
-    names = io.snapshot_names(h5)
-    ts = np.asarray([float(io.read_snapshot(h5, n)["t"]) for n in names])
     out = {}
-    for t in times:
-        if ts[-1] >= t - 1e-6:
-            snap = io.read_snapshot(h5, names[int(np.argmin(np.abs(ts - t)))])
+    for t, snap in snapshots_near(h5, times).items():
+        if snap is not None:
             fluid = snap["kind"] == 0
             out[f"{t:g}"] = float(np.mean(snap["x"][fluid] > CREST))
     return out
@@ -128,16 +132,13 @@ def surface_figure(plt, work, rows, path):
     times = [t for t in SURFACE_TIMES if t <= reached + 1e-6] or [reached]
     fig, axes = plt.subplots(len(times), 1, figsize=(10, 1.6 * len(times)), sharex=True, squeeze=False)
     x_bed = np.linspace(300.0, 560.0, 521)
-    bed = scenes.dambreak_sill(d0=2.0).params.bathymetry
+    bed = scenes.dambreak_sill(d0=min(m["d0"] for m in finest.values() if m)).params.bathymetry  # its rounding
     for ax, t in zip(axes[:, 0], times):
         ax.fill_between(x_bed, -1.0, np.asarray(bed(x_bed)), color="0.8")
         for (scheme, meta), colour in zip(finest.items(), ("tab:blue", "tab:red")):
             if meta is None or meta["t_reached"] < t - 1e-6:
                 continue
-            h5 = work / f"{meta['name']}.h5"
-            names = io.snapshot_names(h5)
-            ts = [float(io.read_snapshot(h5, s)["t"]) for s in names]
-            snap = io.read_snapshot(h5, names[int(np.argmin(np.abs(np.asarray(ts) - t)))])
+            snap = snapshots_near(work / f"{meta['name']}.h5", [t])[t]
             fluid = (snap["kind"] == 0) & (snap["x"] >= 300.0)
             ax.plot(snap["x"][fluid], snap["y"][fluid], ".", ms=1.0, color=colour,
                     label=f"{scheme}, d0 = {meta['d0']:g} cm")

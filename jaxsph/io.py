@@ -138,6 +138,13 @@ def snapshot_names(path) -> list[str]:
         return sorted(f["snapshots"].keys())
 
 
+def snapshot_times(path) -> tuple[list[str], np.ndarray]:
+    """(snapshot names, their times t (n,) [s]) in step order, from the attributes only."""
+    with h5py.File(path, "r") as f:
+        names = sorted(f["snapshots"].keys())
+        return names, np.asarray([float(f["snapshots"][n].attrs["t"]) for n in names])
+
+
 def read_snapshot(path, name: str | None = None) -> dict:
     """A snapshot as a dict of arrays plus its attributes ``t``, ``step``, ``status``,
     ``neighbor_capacity``, ``cell_capacity`` (the last snapshot when name is None)."""
