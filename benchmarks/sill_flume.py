@@ -50,9 +50,9 @@ def gauge_metrics(g, d0) -> dict:
         t, level = r["t"], r["level"]
         arrivals = {}
         for key, depth in (("0.02H0", 0.02 * H0), ("d0/2", 0.5 * d0)):
-            a = arrival_time(t, r["depth"], depth)
+            seen = arrival_time(t, r["depth"], depth)
             ritter = ritter_arrival(r["x"] - GATE, depth, 980.0, H0) if GATE < r["x"] < SILL_TOE else None
-            arrivals[key] = dict(depth=depth, t=a, ritter=ritter, error=(a / ritter - 1) if ritter else None)
+            arrivals[key] = dict(depth=depth, t=seen, ritter=ritter, error=(seen / ritter - 1) if ritter else None)
         inside = {f"{a:g}-{b:g}": level[(t >= a) & (t < b)] for a, b in WINDOWS if t[-1] >= b - 1e-6}
         late = t >= t[-1] - 5.0
         out[n] = dict(x=r["x"], arrival=arrivals, level_std={k: float(v.std()) for k, v in inside.items()},
@@ -127,7 +127,7 @@ def level_figure(plt, rows, path):
 def surface_figure(plt, work, rows, path):
     """Paper Figs. 7-8: fluid particles over the sill (x 300-560 cm) at SURFACE_TIMES, each scheme
     at its finest resolution, with the bed."""
-    finest = {s: max((m for m, _ in rows if m["scheme"] == s), key=lambda m: -m["d0"], default=None) for s in SCHEMES}
+    finest = {s: min((m for m, _ in rows if m["scheme"] == s), key=lambda m: m["d0"], default=None) for s in SCHEMES}
     reached = max(m["t_reached"] for m in finest.values() if m)
     times = [t for t in SURFACE_TIMES if t <= reached + 1e-6] or [reached]
     fig, axes = plt.subplots(len(times), 1, figsize=(10, 1.6 * len(times)), sharex=True, squeeze=False)
