@@ -12,6 +12,9 @@ Two pieces:
   out-of-range bed), returning the loss and parameter history.
 * ``grid_search(loss, axes)``: the loss on a grid of a few parameters (forward runs only), to
   start ``fit`` in the right basin where the loss has several minima.
+* ``multistart(loss, axes, ...)``: ``fit`` from each of the grid's lowest local minima
+  (``grid_minima``), the iteration budget shared between them; the lowest end wins. For losses
+  whose valleys are too close for the grid's best point alone to pick the right one.
 
 A run that fails inside the loss (NaN, neighbor overflow, an unconverged PPE, a particle
 outside the box: ``aux["status"]``), a NaN loss or gradient, or parameters that the user's
@@ -214,6 +217,80 @@ def grid_search(loss: Callable, axes: dict, fixed: dict | None = None):
         grid[idx] = value if np.isfinite(value) and not int(aux["status"]) else np.inf
     best = np.unravel_index(np.argmin(grid), grid.shape)
     return {**fixed, **{n: float(v[i]) for n, v, i in zip(names, values, best)}}, grid
+
+
+def grid_minima(grid) -> list:
+    """Indices of the local minima of a grid of loss values, lowest first: points no higher than
+    any neighbour (diagonals included) and lower than at least one finite one (or with none
+    finite: a lone point among failed runs); of neighbouring
+    minima of equal value (a tie across a symmetric grid) only the first is kept. Non-finite
+    points are never minima."""
+    g = np.asarray(grid, float)
+    padded = np.pad(g, 1, constant_values=np.inf)
+    no_higher, lower, alone = np.isfinite(g), np.zeros(g.shape, bool), np.ones(g.shape, bool)
+    for off in np.ndindex(*(3,) * g.ndim):
+        if all(o == 1 for o in off):
+            continue
+        nb = padded[tuple(slice(o, o + n) for o, n in zip(off, g.shape))]
+        no_higher &= g <= nb
+        lower |= (g < nb) & np.isfinite(nb)
+        alone &= ~np.isfinite(nb)
+    # a point whose neighbours all failed still counts (a lone finite point); a plateau does not
+    candidates = sorted((tuple(int(i) for i in ix) for ix in np.argwhere(no_higher & (lower | alone))), key=lambda ix: (g[ix], ix))
+    kept = []
+    for ix in candidates:
+        if not any(max(abs(a - b) for a, b in zip(ix, k)) <= 1 for k in kept):
+            kept.append(ix)
+    return kept
+
+
+class MultiStartResult(NamedTuple):
+    """best: the FitResult with the lowest final loss; fits: one FitResult (or the FitError that
+    stopped it) per start; starts: the starting parameters; grid: the grid values (see
+    ``grid_search``); wall_s: seconds, grid included."""
+
+    best: FitResult
+    fits: list
+    starts: list
+    grid: np.ndarray
+    wall_s: float
+
+
+def multistart(loss: Callable, axes: dict, *, starts: int = 3, iterations: int = 50, fixed: dict | None = None,
+               **fit_options) -> MultiStartResult:
+    """``grid_search`` on ``axes``, then ``fit`` from each of the ``starts`` lowest local minima of
+    the grid (``grid_minima``; fewer where the grid has fewer), iterations // (number of starts)
+    iterations each, so that all fits together take at most ``iterations``. A start whose fit
+    stops with FitError keeps its partial history (or none) and the others go on. fit_options go
+    to ``fit`` (optimizer, bounds, tol, ...). Returns MultiStartResult; raises FitError if every
+    start failed."""
+    if starts < 1:
+        raise ValueError(f"starts must be >= 1, got {starts!r}")
+    t0 = time.perf_counter()
+    names = list(axes)
+    values = [np.asarray(axes[n], float) for n in names]
+    _, grid = grid_search(loss, axes, fixed)
+    if not np.isfinite(grid).any():
+        raise FitError("multistart: every grid point failed (a failed run or a non-finite loss)", 0, None)
+    # a grid without a strict local minimum (a plateau) still starts from its lowest point
+    minima = grid_minima(grid)[:starts] or [tuple(int(i) for i in np.unravel_index(np.argmin(grid), grid.shape))]
+    each = iterations // len(minima)
+    if each < 1:
+        raise ValueError(f"iterations = {iterations} cannot be shared between {len(minima)} starts")
+    fixed = {} if fixed is None else dict(fixed)
+    thetas0 = [{**fixed, **{n: float(v[i]) for n, v, i in zip(names, values, ix)}} for ix in minima]
+    fits = []
+    for theta0 in thetas0:
+        try:
+            fits.append(fit(loss, theta0, iterations=each, **fit_options))
+        except FitError as e:
+            fits.append(e)
+    done = [f.partial if isinstance(f, FitError) else f for f in fits]
+    done = [f for f in done if f is not None]
+    if not done:
+        raise FitError(f"multistart: the fit failed from every start: {[str(f) for f in fits]}", 0, thetas0[0])
+    best = min(done, key=lambda f: f.loss[-1])
+    return MultiStartResult(best, fits, thetas0, grid, time.perf_counter() - t0)
 
 
 def tikhonov(theta, prior, weight):

@@ -64,3 +64,53 @@ def test_grid_search_finds_the_basin_and_skips_failed_runs():
     assert best["c"] == 1.0 and best["b"] == 1.0 and abs(best["a"] - 0.4) < 1e-12  # the global basin, not a = -0.5
     with pytest.raises(ValueError, match="non-empty 1D"):
         inverse.grid_search(loss, {"a": []})
+
+
+def test_grid_minima_lists_strict_local_minima_lowest_first():
+    g = np.array([[3.0, 2.0, 3.0, 4.0],
+                  [2.5, 5.0, 1.0, 4.0],
+                  [0.5, 5.0, 5.0, np.inf]])
+    assert inverse.grid_minima(g) == [(2, 0), (1, 2)]  # (0, 1) has the diagonal neighbour (1, 2) below it
+    assert inverse.grid_minima(np.full((2, 2), np.inf)) == []
+    assert inverse.grid_minima(np.array([1.0, 0.0, 0.0, 1.0, 0.5, 2.0])) == [(1,), (4,)]  # a tie counts once
+    assert inverse.grid_minima(np.ones((2, 3))) == []  # a plateau has no minimum
+
+
+def _narrow_and_wide(th):
+    """A narrow global valley at a = 1 (depth 1) and a wide local one at a = -1 (depth 0.8); b: a bowl at
+    0.5; positive everywhere (fit's default tol stops below 0)."""
+    a, b = th["a"], th["b"]
+    value = 2.0 - jnp.exp(-(a - 1.0) ** 2 / 0.02) - 0.8 * jnp.exp(-(a + 1.0) ** 2 / 0.5) + (b - 0.5) ** 2
+    return value, {"status": jnp.zeros((), jnp.int32)}
+
+
+def test_multistart_reaches_the_valley_the_grid_best_misses():
+    axes = {"a": np.linspace(-1.9, 1.9, 8), "b": [0.0, 1.0]}
+    best, grid = inverse.grid_search(_narrow_and_wide, axes)
+    assert best["a"] < 0  # the grid's lowest point lies in the wide, wrong valley
+    res = inverse.multistart(_narrow_and_wide, axes, starts=2, iterations=30, optimizer="lbfgs",
+                             bounds={"a": (-2.0, 2.0), "b": (-1.0, 2.0)})
+    assert len(res.starts) == 2 and res.starts[0]["a"] < 0 < res.starts[1]["a"]
+    assert all(f.iterations <= 15 for f in res.fits)  # the budget is shared
+    assert abs(float(res.best.theta["a"]) - 1.0) < 1e-3 and abs(float(res.best.theta["b"]) - 0.5) < 1e-3
+    assert float(res.best.loss[-1]) < float(res.fits[0].loss[-1]) - 0.1
+    assert abs(float(res.fits[0].theta["a"]) + 1.0) < 1e-3  # the other start ends in the local valley
+    np.testing.assert_array_equal(res.grid, grid)
+
+
+def test_multistart_goes_on_past_a_failed_start_and_checks_its_input():
+    def check(th):
+        if th["a"] < -0.5:
+            raise ValueError(f"a = {float(th['a'])} < -0.5")
+
+    res = inverse.multistart(_narrow_and_wide, {"a": np.linspace(-1.9, 1.9, 8), "b": [0.0, 1.0]}, starts=2,
+                             iterations=30, optimizer="lbfgs", bounds={"a": (-2.0, 2.0), "b": (-1.0, 2.0)}, check=check)
+    assert isinstance(res.fits[0], inverse.FitError) and abs(float(res.best.theta["a"]) - 1.0) < 1e-3
+    with pytest.raises(inverse.FitError, match="failed from every start"):
+        inverse.multistart(_narrow_and_wide, {"a": [-1.5, -1.0, -0.6], "b": [0.4]}, starts=1, iterations=5,
+                           check=check)
+    with pytest.raises(ValueError, match="starts must be >= 1"):
+        inverse.multistart(_narrow_and_wide, {"a": [0.0], "b": [0.0]}, starts=0)
+    with pytest.raises(ValueError, match="cannot be shared"):
+        inverse.multistart(_narrow_and_wide, {"a": np.linspace(-1.9, 1.9, 8), "b": [0.0, 1.0]}, starts=2,
+                           iterations=1)
