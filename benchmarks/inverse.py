@@ -98,6 +98,8 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
         return jnp.mean((info["gauges"] - obs) ** 2) / depth_scale**2 * 1e4
 
     loss = inverse.simulation_loss(sc, steps, make_bed, misfit)
+    rel = lambda t: {"height": abs(t["height"] - truth["height"]) / truth["height"],
+                     "shift": abs(t["shift"] - truth["shift"]) / sill_length}
     head = dict(case=case, optimizer=args.optimizer, small=args.small, d0=sc.config.d0, t_record=args.t_record, steps=steps,
                 gauges=[list(g) for g in sc.config.gauges],
                 extra_config=json.loads(args.extra) if args.extra else {},
@@ -114,6 +116,12 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
         heights, shifts = (np.linspace(*bounds[n], k + 2)[1:-1] for n, k in (("height", nh), ("shift", ns)))
         if np.isclose(heights, truth["height"]).any() and np.isclose(shifts, truth["shift"]).any():
             raise SystemExit(f"--scan-start {nh} {ns}: the grid holds the true bed; pick other sizes")
+        if args.multistart:
+            res, ms = _multistart(args, loss, truth, heights, shifts, bounds, rel)
+            grid = _grid_report(args, heights, shifts, res.grid, ms["grid_wall_s"], truth, res.starts)
+            out = dict(head, truth=truth, multistart=ms, scan=grid, loss=ms["starts"][ms["best_start"]]["loss"])
+            _plot_fit(args, out, sc, make_bed, record, obs, res.starts[ms["best_start"]], ms["fitted"], truth, x_range)
+            return out
         scan = _scan(args, loss, truth, theta0, heights, shifts)
         theta0 = {k: scan["lowest"][0][k] for k in ("height", "shift")}
         print("fit starts from the grid's best point", theta0, flush=True)
@@ -124,8 +132,6 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
     res = inverse.fit(loss, theta0, optimizer=args.optimizer, learning_rate=args.lr or 0.1, iterations=args.iterations,
                       bounds=bounds, progress=True)
     wall = time.perf_counter() - t0
-    rel = lambda t: {"height": abs(t["height"] - truth["height"]) / truth["height"],
-                     "shift": abs(t["shift"] - truth["shift"]) / sill_length}
     th = {k: float(v) for k, v in res.theta.items()}
     hist = [{k: float(v) for k, v in t.items()} for t in res.thetas]
     first_within = next((i for i, t in enumerate(hist) if max(rel(t).values()) <= 0.02), None)
@@ -138,11 +144,14 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
 
 
 def _scan(args, loss, truth, theta0, heights, shifts):
-    """The loss on the grid heights x shifts (``inverse.grid_search``), its contour plot (with
-    the truth and the start), and the grid's five lowest points."""
+    """The loss on the grid heights x shifts (``inverse.grid_search``) and ``_grid_report``."""
     t0 = time.perf_counter()
     _, grid = inverse.grid_search(loss, {"height": heights, "shift": shifts})
-    wall = time.perf_counter() - t0
+    return _grid_report(args, heights, shifts, grid, time.perf_counter() - t0, truth, [theta0])
+
+
+def _grid_report(args, heights, shifts, grid, wall, truth, starts):
+    """The grid's contour plot (with the truth and the starts) and its five lowest points."""
     order = np.argsort(grid, axis=None)[:5]
     lowest = [{"height": float(heights[i // len(shifts)]), "shift": float(shifts[i % len(shifts)]),
                "loss": float(grid.flat[i])} for i in order]
@@ -156,7 +165,10 @@ def _scan(args, loss, truth, theta0, heights, shifts):
     cs = ax.contourf(shifts, heights, np.log10(np.maximum(grid, 1e-6)), 20, cmap="viridis")
     fig.colorbar(cs, label="log10 loss")
     ax.plot(truth["shift"], truth["height"], "w*", ms=12, label="truth")
-    ax.plot(theta0["shift"], theta0["height"], "r^", ms=8, label="start")
+    for i, t in enumerate(starts):
+        ax.plot(t["shift"], t["height"], "r^", ms=8, label="start" + ("s" if len(starts) > 1 else "") if i == 0 else None)
+        if len(starts) > 1:
+            ax.annotate(str(i), (t["shift"], t["height"]), color="r", fontsize=8, xytext=(4, 4), textcoords="offset points")
     ax.set_xlabel("sill shift [cm]"); ax.set_ylabel("sill height [cm]")
     ax.set_title(f"gauges at {args.gauge_x[0]:g}, {args.gauge_x[1]:g} cm; {args.t_record:g} s records", fontsize=9)
     ax.legend(fontsize=7)
@@ -165,6 +177,33 @@ def _scan(args, loss, truth, theta0, heights, shifts):
     plt.close(fig)
     return {"heights": np.asarray(heights).tolist(), "shifts": np.asarray(shifts).tolist(), "loss": grid.tolist(),
             "lowest": lowest, "evaluations": int(grid.size), "wall_s": wall}
+
+
+def _multistart(args, loss, truth, heights, shifts, bounds, rel):
+    """``inverse.multistart`` from the grid's --multistart lowest local minima, the --iterations
+    shared between them; per start: where it began and ended, and the first iteration within 2 %."""
+    res = inverse.multistart(loss, {"height": heights, "shift": shifts}, starts=args.multistart,
+                             iterations=args.iterations, optimizer=args.optimizer, learning_rate=args.lr or 0.1,
+                             bounds=bounds, progress=True)
+    rows, spent = [], 0
+    for t0, f in zip(res.starts, res.fits):
+        r = f.partial if isinstance(f, inverse.FitError) else f
+        row = dict(start=t0, error=str(f) if isinstance(f, inverse.FitError) else None)
+        if r is not None:
+            hist = [{k: float(v) for k, v in t.items()} for t in r.thetas]
+            within = next((i for i, t in enumerate(hist) if max(rel(t).values()) <= 0.02), None)
+            row.update(fitted=hist[-1], relative_error=rel(hist[-1]), final_loss=float(r.loss[-1]), loss=r.loss.tolist(),
+                       thetas=hist, iterations=r.iterations, wall_s=r.wall_s, first_iteration_within_2pct=within,
+                       iterations_before=spent)
+            spent += r.iterations
+        rows.append(row)
+    best = next(i for i, row in enumerate(rows) if row.get("final_loss") == float(res.best.loss[-1]))
+    fit_wall = sum(row.get("wall_s", 0.0) for row in rows)
+    grid_wall = res.wall_s - fit_wall
+    print("multistart: best start", best, rows[best]["fitted"], "of", len(rows), flush=True)
+    return res, dict(starts=rows, best_start=best, iterations_total=spent, grid_wall_s=grid_wall, wall_s=res.wall_s,
+                     fitted=rows[best]["fitted"], relative_error=rows[best]["relative_error"],
+                     target_met=max(rows[best]["relative_error"].values()) <= 0.02 and spent <= 50)
 
 
 def _recorder(observe, truth):
@@ -211,7 +250,8 @@ def tag_of(args) -> str:
             + (f"_gauges{args.gauge_x[0]:g}-{args.gauge_x[1]:g}" if tuple(args.gauge_x) != (30.0, 36.0) else "")
             + (f"_{args.extra_tag}" if args.extra_tag else "") + ("_lbfgs" if args.optimizer == "lbfgs" else "")
             + ("_check" if args.check_only else "") + ("_scan" if args.scan else "")
-            + (f"_scanstart{args.scan_start[0]}x{args.scan_start[1]}" if args.scan_start else ""))
+            + (f"_scanstart{args.scan_start[0]}x{args.scan_start[1]}" if args.scan_start else "")
+            + (f"_multistart{args.multistart}" if args.multistart else ""))
 
 
 def _plot_fit(args, out, sc, make_bed, rec, obs, theta0, th, truth, x_range):
@@ -304,10 +344,14 @@ def main():
                     help="(a, a'): the loss on an NH x NS grid of (height, shift) instead of a fit")
     ap.add_argument("--scan-start", type=int, nargs=2, default=None, metavar=("NH", "NS"),
                     help="(a, a'): start the fit from the best point of an NH x NS grid over the bounds")
+    ap.add_argument("--multistart", type=int, default=None, metavar="K",
+                    help="(a, a'; with --scan-start): fit from the grid's K lowest local minima, --iterations shared")
     ap.add_argument("--extra", default="", help="JSON of further Config options for the scenes, e.g. jaxsph.STILL_WATER's")
     ap.add_argument("--extra-tag", default="", help="suffix naming the --extra set in the results file")
     ap.add_argument("--results", type=Path, default=RESULTS)
     args = ap.parse_args()
+    if args.multistart and not args.scan_start:
+        ap.error("--multistart K needs --scan-start NH NS (the grid its starts come from)")
     Path(args.results).mkdir(parents=True, exist_ok=True)
     out = {"sill": sill_case, "wave": wave_case, "spline": spline_case}[args.case](args)
     path = write(f"inverse_{args.case}{tag_of(args)}", out, Path(args.results))

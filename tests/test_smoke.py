@@ -105,11 +105,12 @@ def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     fit = json.loads((tmp_path / "inverse_sill_small_t0.3.json").read_text())
     assert len(fit["loss"]) == 2 and np.isfinite(fit["loss"]).all()
-    r = run(ROOT / "benchmarks" / "inverse.py", "wave", "--small", "--t-record", "0.04", "--scan", "2", "2",
-            "--results", tmp_path)
+    r = run(ROOT / "benchmarks" / "inverse.py", "wave", "--small", "--t-record", "0.04", "--scan-start", "2", "3",
+            "--multistart", "2", "--iterations", "2", "--optimizer", "lbfgs", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
-    scan = json.loads((tmp_path / "inverse_wave_small_t0.04_scan.json").read_text())["scan"]
-    assert np.asarray(scan["loss"]).shape == (2, 2) and min(p["loss"] for p in scan["lowest"]) >= 0
+    ms = json.loads((tmp_path / "inverse_wave_small_t0.04_lbfgs_scanstart2x3_multistart2.json").read_text())
+    assert np.asarray(ms["scan"]["loss"]).shape == (2, 3) and min(p["loss"] for p in ms["scan"]["lowest"]) >= 0
+    assert ms["multistart"]["iterations_total"] <= 2 and ms["loss"][-1] < ms["loss"][0]
     work = tmp_path / "cadam"
     r = run(ROOT / "benchmarks" / "cadam.py", "run", "--d0", "0.15", "--t-end", "0.1", "--work", work)
     assert r.returncode == 0, r.stderr[-2000:]
