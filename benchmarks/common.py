@@ -75,6 +75,66 @@ def sloshing_over_sill(d0, bed, gauge_x=(30.0, 36.0), **config):
                            **config)
 
 
+def step_split(scene, steps: int) -> dict:
+    """A step's cost and its split, one warm process: ``steps`` steps from the scene's initial
+    state (compiling), ``steps`` more timed; then from the state reached, separately timed
+    (best of 3): the neighbor update (reuse) and rebuild, the operator set-up (pairs, corrected
+    gradient, second-derivative and transformed Laplacian stencils) and the first PPE solve;
+    rest = step - update - set-up - PPE (re-projection solves fall in rest). Also PPE iterations,
+    compile seconds and the peak RSS."""
+    import resource
+
+    import jax
+    import numpy as np
+
+    from jaxsph import coordinates as co
+    from jaxsph import operators as op
+    from jaxsph import solver
+    from jaxsph.driver import _rebuild_jit
+    from jaxsph.state import describe
+
+    config, params = scene.config, scene.params
+
+    def setup(s, nb, params):
+        vol = jax.numpy.full(s.xi.shape, config.d0**2, s.xi.dtype)
+        pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h)
+        c = op.corrected_kernel_gradient(pr)
+        g1 = op.first_order_gradient_stencil(pr, c)
+        sec = op.sph2(pr, c).second if config.scheme == "2nd-1st" else op.espanol_revenga_stencil(pr)
+        b = params.bathymetry
+        return co.laplacian_stencil(sec, g1, b.dh(s.xi), b.d2h(s.xi)).coef, g1.coef
+
+    best = lambda fn, *a: timeit(fn, *a, repeats=3)[1]
+    search = solver.search_for(config)
+    nb = search.allocate(scene.state.xi, scene.state.zeta)
+    t0 = time.perf_counter()
+    (s, nb), info = jax.block_until_ready(solver.simulate_jit(config, params, scene.state, nb, steps))
+    first = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    (s, nb), info = jax.block_until_ready(solver.simulate_jit(config, params, s, nb, steps))
+    wall = (time.perf_counter() - t0) / steps
+    if int(s.status):
+        raise RuntimeError(f"step_split: the run stopped: {describe(int(s.status))}; take fewer steps")
+    n = int(s.xi.size)
+    step = solver.make_step(config)
+    _, cap = jax.jit(lambda c, p: step(c, p, capture=True))((s, nb), params)
+    solve_ppe = solver.ppe_solver(config)
+    t_ppe = best(jax.jit(lambda g: solve_ppe(cap["ppe"], g, s.xi, s.zeta)), s.p)
+    t_setup = best(jax.jit(setup), s, nb, params)
+    t_reuse = best(jax.jit(search.update), s.xi, s.zeta, nb)
+    t_rebuild = best(_rebuild_jit, search, s, nb)
+    it = np.asarray(info["ppe_iterations"])
+    return dict(particles=n, ms_per_step=1e3 * wall, us_per_particle_step=1e6 * wall / n, steps_per_s=1 / wall,
+                compile_s=first - wall * steps, ppe_iterations_mean=float(it.mean()),
+                reproject_iterations_mean=float(np.asarray(info["reproject_iterations"]).mean()),
+                dt_mean=float(np.asarray(info["dt"]).mean()),
+                ppe_initial_residual_median=float(np.median(np.asarray(info["ppe_initial_residual"]))),
+                split_ms=dict(neighbors_reuse=1e3 * t_reuse, neighbors_rebuild=1e3 * t_rebuild,
+                              operator_setup=1e3 * t_setup, ppe=1e3 * t_ppe,
+                              rest=1e3 * (wall - t_reuse - t_setup - t_ppe)),
+                peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+
+
 def alternate(scenes: dict, steps: int, repeats: int) -> dict:
     """Times a chunk of ``steps`` steps of each scene (name -> jaxsph Scene), the scenes taken in
     turn ``repeats`` times in one process (so machine noise hits them alike). Returns name ->

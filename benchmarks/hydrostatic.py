@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np
 
-from common import RESULTS, compile_estimate, machine, timeit, write
+from common import RESULTS, compile_estimate, machine, step_split, write
 
 import jaxsph
 from jaxsph import io, plotting, scenes
@@ -161,28 +161,6 @@ VARIANTS = {  # name: (scene arguments); "model no more than a scene needs" pair
 
 def perf(args):
     """Step cost and its split (neighbors, operator set-up, PPE, rest), one warm process."""
-    import resource
-
-    import jax
-
-    from jaxsph import coordinates as co
-    from jaxsph import operators as op
-    from jaxsph import solver
-
-    def setup_fn(config):
-        def f(s, nb, params):
-            vol = jax.numpy.full(s.xi.shape, config.d0**2, s.xi.dtype)
-            pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h)
-            c = op.corrected_kernel_gradient(pr)
-            g1 = op.first_order_gradient_stencil(pr, c)
-            sec = op.sph2(pr, c).second if config.scheme == "2nd-1st" else op.espanol_revenga_stencil(pr)
-            b = params.bathymetry
-            return co.laplacian_stencil(sec, g1, b.dh(s.xi), b.d2h(s.xi)).coef, g1.coef
-        return jax.jit(f)
-
-    def best(fn, *a):
-        return timeit(fn, *a, repeats=3)[1]
-
     rows = []
     variants = [(k, v, "float64") for k, v in VARIANTS.items()] + [("2nd-1st R=6", VARIANTS["2nd-1st R=6"], "float32")]
     if args.variants:
@@ -191,38 +169,8 @@ def perf(args):
             raise SystemExit(f"--variants: unknown {sorted(unknown)}; known: {sorted(VARIANTS)}")
         variants = [v for v in variants if v[0] in args.variants]
     for name, kw, dtype in variants:
-        scene = scenes.hydrostatic(d0=args.d0, dtype=dtype, **kw)
-        search = solver.search_for(scene.config)
-        nb = search.allocate(scene.state.xi, scene.state.zeta)
-        t0 = time.perf_counter()
-        (s, nb), info = solver.simulate_jit(scene.config, scene.params, scene.state, nb, args.steps)
-        jax.block_until_ready(s)
-        first = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        (s, nb), info = solver.simulate_jit(scene.config, scene.params, s, nb, args.steps)
-        jax.block_until_ready(s)
-        wall = (time.perf_counter() - t0) / args.steps
-        n = int(s.xi.size)
-        step = solver.make_step(scene.config)
-        _, cap = jax.jit(lambda c, p: step(c, p, capture=True))((s, nb), scene.params)
-        solve_ppe = solver.ppe_solver(scene.config)
-        t_ppe = best(jax.jit(lambda g: solve_ppe(cap["ppe"], g, s.xi, s.zeta)), s.p)
-        t_setup = best(setup_fn(scene.config), s, nb, scene.params)
-        upd = jax.jit(search.update)
-        t_reuse = best(upd, s.xi, s.zeta, nb)
-        from jaxsph.driver import _rebuild_jit
-        t_rebuild = best(_rebuild_jit, search, s, nb)
-        it = np.asarray(info["ppe_iterations"])
-        rows.append(dict(variant=name, dtype=dtype, particles=n, ms_per_step=1e3 * wall,
-                         us_per_particle_step=1e6 * wall / n, steps_per_s=1 / wall,
-                         compile_s=first - wall * args.steps, ppe_iterations_mean=float(it.mean()),
-                         reproject_iterations_mean=float(np.asarray(info["reproject_iterations"]).mean()),
-                         dt_mean=float(np.asarray(info["dt"]).mean()),
-                         ppe_initial_residual_median=float(np.median(np.asarray(info["ppe_initial_residual"]))),
-                         split_ms=dict(neighbors_reuse=1e3 * t_reuse, neighbors_rebuild=1e3 * t_rebuild,
-                                       operator_setup=1e3 * t_setup, ppe=1e3 * t_ppe,
-                                       rest=1e3 * (wall - t_reuse - t_setup - t_ppe)),
-                         peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024))
+        rows.append(dict(variant=name, dtype=dtype, **step_split(scenes.hydrostatic(d0=args.d0, dtype=dtype, **kw),
+                                                                  args.steps)))
         print(rows[-1], flush=True)
     write(f"hydrostatic_perf_d{args.d0:g}" + (f"_{args.tag}" if args.tag else ""), {"rows": rows, "steps": args.steps,
                                              "note": "split: separately timed pieces of one step; rest = step - the others"}, RESULTS)

@@ -23,6 +23,8 @@ that overflowed and the recompiling calls after a reallocation left out); the ov
 every call after the first. The time per simulated second assumes every step took the upper bound
 (a lower bound on jaxsph's cost, the adaptive step may shrink).
 Reports us per particle-step and wall seconds per simulated second for each, and the ratios.
+With --split STEPS also where a jaxsph step's time goes (``common.step_split``: neighbor update,
+operator set-up, the first PPE solve, the rest) at step 2 x STEPS of the run from rest.
 Writes results/pysph_compare.json.
 """
 from __future__ import annotations
@@ -39,7 +41,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import RESULTS, compile_estimate, write  # noqa: E402
+from common import RESULTS, compile_estimate, step_split, write  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 G, RHO0, H_COLUMN, W_COLUMN, TANK = 9.81, 1000.0, 2.0, 1.0, 4.0
@@ -152,6 +154,8 @@ def main():
     ap.add_argument("--t", type=float, nargs=2, default=[0.05, 0.1], help="the two PySPH end times [s]")
     ap.add_argument("--schemes", nargs="+", default=["sisph", "iisph"])
     ap.add_argument("--preconds", nargs="+", default=["jacobi", "multigrid"])
+    ap.add_argument("--split", type=int, default=0, metavar="STEPS",
+                    help="also split a jaxsph step's cost (common.step_split after 2 x STEPS steps from rest)")
     ap.add_argument("--skip-pysph", action="store_true", help="jaxsph only (the suite's smoke run)")
     ap.add_argument("--reuse-pysph", action="store_true", help="take the PySPH figures from the last results JSON")
     ap.add_argument("--env", type=Path, default=HERE / ".pysph-env")
@@ -181,6 +185,9 @@ def main():
     for p in args.preconds:
         out["jaxsph"][p] = run_jaxsph(args.dx, dt, args.t[1], p)
         print("jaxsph 2nd-1st", p, out["jaxsph"][p], flush=True)
+    if args.split:
+        out["jaxsph_split"] = {p: step_split(scene(args.dx, dt, p), args.split) for p in args.preconds}
+        print("jaxsph split", json.dumps(out["jaxsph_split"], indent=1), flush=True)
     out["ratios"] = {f"jaxsph_{p}_over_pysph_{s}": dict(
         per_particle_step=out["jaxsph"][p]["us_per_particle_step"] / out["pysph"][s]["us_per_particle_step"],
         per_simulated_s=out["jaxsph"][p]["wall_s_per_simulated_s_at_most_dt"] / out["pysph"][s]["wall_s_per_simulated_s"])

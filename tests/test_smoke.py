@@ -81,10 +81,12 @@ def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
     row = json.loads((tmp_path / "precond_cost_small.json").read_text())["rows"][0]
     assert row["multigrid"]["ppe_iterations_mean"] < row["jacobi"]["ppe_iterations_mean"] and row["speedup"] > 0
     r = run(ROOT / "benchmarks" / "pysph_compare.py", "--skip-pysph", "--dx", "0.1", "--t", "0.025", "0.05",
-            "--preconds", "jacobi", "--results", tmp_path)  # the jaxsph half (PySPH takes minutes to build)
+            "--preconds", "jacobi", "--split", "2", "--results", tmp_path)  # the jaxsph half (PySPH takes minutes to build)
     assert r.returncode == 0, r.stderr[-2000:]
-    j = json.loads((tmp_path / "pysph_compare_jaxsph_only.json").read_text())["jaxsph"]["jacobi"]
+    out = json.loads((tmp_path / "pysph_compare_jaxsph_only.json").read_text())
+    j = out["jaxsph"]["jacobi"]
     assert j["diagnosis"] == "ok" and j["chunks"] >= 1 and j["steps"] >= 1
+    assert out["jaxsph_split"]["jacobi"]["split_ms"]["ppe"] > 0
     r = run(ROOT / "benchmarks" / "surface_study.py", "--rsin", "6", "--d0", "2.5", "--t-end", "0.005", "--bed", "cos",
             "--variant", "flagged", '{"free_surface_width": 0.0}', "--work", tmp_path / "runs", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
