@@ -113,6 +113,11 @@ def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path):
     ms = json.loads((tmp_path / "inverse_wave_small_t0.04_lbfgs_scanstart2x3_multistart2.json").read_text())
     assert np.asarray(ms["scan"]["loss"]).shape == (2, 3) and min(p["loss"] for p in ms["scan"]["lowest"]) >= 0
     assert ms["multistart"]["iterations_total"] <= 2 and ms["loss"][-1] < ms["loss"][0]
+    r = run(ROOT / "benchmarks" / "inverse_slice.py", "--d0", "2", "--fresh-d0", "2", "--step", "0.5", "--lo", "0",
+            "--hi", "1", "--results", tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    curves = json.loads((tmp_path / "inverse_slice_h3.5.json").read_text())["curves"]
+    assert [len(c["rows"]) for c in curves] == [2, 2] and all(r["loss"] > 0 for c in curves for r in c["rows"])
     work = tmp_path / "cadam"
     r = run(ROOT / "benchmarks" / "cadam.py", "run", "--d0", "0.15", "--t-end", "0.1", "--work", work)
     assert r.returncode == 0, r.stderr[-2000:]
