@@ -221,25 +221,24 @@ def grid_search(loss: Callable, axes: dict, fixed: dict | None = None):
 
 def grid_minima(grid) -> list:
     """Indices of the local minima of a grid of loss values, lowest first: points no higher than
-    any neighbour (diagonals included) and lower than at least one finite one (or with none
-    finite: a lone point among failed runs); of neighbouring
-    minima of equal value (a tie across a symmetric grid) only the first is kept. Non-finite
-    points are never minima."""
+    their axis neighbours (2 per axis; not the diagonals: on a coarse grid across valleys that
+    run diagonally, as a sill's height and position trade off, a diagonal neighbour lies in the
+    next valley and would hide this one) and lower than at least one finite one (or with none
+    finite: a lone point among failed runs); of neighbouring minima of equal value (a tie across
+    a symmetric grid) only the first is kept. Non-finite points are never minima."""
     g = np.asarray(grid, float)
     padded = np.pad(g, 1, constant_values=np.inf)
     no_higher, lower, alone = np.isfinite(g), np.zeros(g.shape, bool), np.ones(g.shape, bool)
-    for off in np.ndindex(*(3,) * g.ndim):
-        if all(o == 1 for o in off):
-            continue
-        nb = padded[tuple(slice(o, o + n) for o, n in zip(off, g.shape))]
-        no_higher &= g <= nb
-        lower |= (g < nb) & np.isfinite(nb)
-        alone &= ~np.isfinite(nb)
-    # a point whose neighbours all failed still counts (a lone finite point); a plateau does not
+    for axis in range(g.ndim):
+        for o in (0, 2):
+            nb = padded[tuple(slice(o, o + n) if a == axis else slice(1, n + 1) for a, n in enumerate(g.shape))]
+            no_higher &= g <= nb
+            lower |= (g < nb) & np.isfinite(nb)
+            alone &= ~np.isfinite(nb)
     candidates = sorted((tuple(int(i) for i in ix) for ix in np.argwhere(no_higher & (lower | alone))), key=lambda ix: (g[ix], ix))
     kept = []
     for ix in candidates:
-        if not any(max(abs(a - b) for a, b in zip(ix, k)) <= 1 for k in kept):
+        if not any(sum(abs(a - b) for a, b in zip(ix, k)) <= 1 for k in kept):
             kept.append(ix)
     return kept
 

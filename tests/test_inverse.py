@@ -66,11 +66,11 @@ def test_grid_search_finds_the_basin_and_skips_failed_runs():
         inverse.grid_search(loss, {"a": []})
 
 
-def test_grid_minima_lists_strict_local_minima_lowest_first():
+def test_grid_minima_lists_axis_neighbour_minima_lowest_first():
     g = np.array([[3.0, 2.0, 3.0, 4.0],
                   [2.5, 5.0, 1.0, 4.0],
                   [0.5, 5.0, 5.0, np.inf]])
-    assert inverse.grid_minima(g) == [(2, 0), (1, 2)]  # (0, 1) has the diagonal neighbour (1, 2) below it
+    assert inverse.grid_minima(g) == [(2, 0), (1, 2), (0, 1)]  # (0, 1): its diagonal neighbour (1, 2) does not count
     assert inverse.grid_minima(np.full((2, 2), np.inf)) == []
     assert inverse.grid_minima(np.array([1.0, 0.0, 0.0, 1.0, 0.5, 2.0])) == [(1,), (4,)]  # a tie counts once
     assert inverse.grid_minima(np.ones((2, 3))) == []  # a plateau has no minimum
