@@ -125,9 +125,11 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
         scan = _scan(args, loss, truth, theta0, heights, shifts)
         theta0 = {k: scan["lowest"][0][k] for k in ("height", "shift")}
         print("fit starts from the grid's best point", theta0, flush=True)
+    if args.start:
+        theta0 = dict(zip(("height", "shift"), args.start))
     check = None if args.small else _fd_check(loss, theta0, ("height", "shift"), args.fd_eps)  # the smoke size skips it
     if args.check_only:
-        return dict(head, gradient_check=check)
+        return dict(head, start=theta0, gradient_check=check)
     t0 = time.perf_counter()
     res = inverse.fit(loss, theta0, optimizer=args.optimizer, learning_rate=args.lr or 0.1, iterations=args.iterations,
                       bounds=bounds, progress=True)
@@ -249,7 +251,7 @@ def tag_of(args) -> str:
             + (f"_cond{args.max_cond:g}" if args.max_cond else "") + (f"_fsw{args.fs_width:g}" if args.fs_width is not None else "")
             + (f"_gauges{args.gauge_x[0]:g}-{args.gauge_x[1]:g}" if tuple(args.gauge_x) != (30.0, 36.0) else "")
             + (f"_{args.extra_tag}" if args.extra_tag else "") + ("_lbfgs" if args.optimizer == "lbfgs" else "")
-            + ("_check" if args.check_only else "") + ("_scan" if args.scan else "")
+            + (f"_at{args.start[0]:g},{args.start[1]:g}" if args.start else "") + ("_check" if args.check_only else "") + ("_scan" if args.scan else "")
             + (f"_scanstart{args.scan_start[0]}x{args.scan_start[1]}" if args.scan_start else "")
             + (f"_multistart{args.multistart}" if args.multistart else ""))
 
@@ -340,6 +342,8 @@ def main():
                     help="(a'): the two gauges' x [cm] (default 30 and 36, downstream of the sill)")
     ap.add_argument("--fd-eps", type=float, nargs="+", default=[1e-6], help="(a): central-difference steps")
     ap.add_argument("--check-only", action="store_true", help="(a): the gradient check, no fit")
+    ap.add_argument("--start", type=float, nargs=2, default=None, metavar=("HEIGHT", "SHIFT"),
+                    help="(a, a'): start (and gradient check) at this sill height and shift [cm]")
     ap.add_argument("--scan", type=int, nargs=2, default=None, metavar=("NH", "NS"),
                     help="(a, a'): the loss on an NH x NS grid of (height, shift) instead of a fit")
     ap.add_argument("--scan-start", type=int, nargs=2, default=None, metavar=("NH", "NS"),
