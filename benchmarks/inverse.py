@@ -188,9 +188,9 @@ def _multistart(args, loss, truth, heights, shifts, bounds, rel):
                              iterations=args.iterations, optimizer=args.optimizer, learning_rate=args.lr or 0.1,
                              bounds=bounds, progress=True)
     rows, spent = [], 0
-    for t0, f in zip(res.starts, res.fits):
+    for start, f in zip(res.starts, res.fits):
         r = f.partial if isinstance(f, inverse.FitError) else f
-        row = dict(start=t0, error=str(f) if isinstance(f, inverse.FitError) else None)
+        row = dict(start=start, error=str(f) if isinstance(f, inverse.FitError) else None)
         if r is not None:
             hist = [{k: float(v) for k, v in t.items()} for t in r.thetas]
             within = next((i for i, t in enumerate(hist) if max(rel(t).values()) <= 0.02), None)
@@ -199,7 +199,7 @@ def _multistart(args, loss, truth, heights, shifts, bounds, rel):
                        iterations_before=spent)
             spent += r.iterations
         rows.append(row)
-    best = next(i for i, row in enumerate(rows) if row.get("final_loss") == float(res.best.loss[-1]))
+    best = min((i for i, row in enumerate(rows) if "final_loss" in row), key=lambda i: rows[i]["final_loss"])  # res.best
     fit_wall = sum(row.get("wall_s", 0.0) for row in rows)
     grid_wall = res.wall_s - fit_wall
     print("multistart: best start", best, rows[best]["fitted"], "of", len(rows), flush=True)
