@@ -235,7 +235,8 @@ def grid_minima(grid) -> list:
             no_higher &= g <= nb
             lower |= (g < nb) & np.isfinite(nb)
             alone &= ~np.isfinite(nb)
-    candidates = sorted((tuple(int(i) for i in ix) for ix in np.argwhere(no_higher & (lower | alone))), key=lambda ix: (g[ix], ix))
+    candidates = sorted((tuple(int(i) for i in ix) for ix in np.argwhere(no_higher & (lower | alone))),
+                        key=lambda ix: (g[ix], ix))
     kept = []
     for ix in candidates:
         if not any(sum(abs(a - b) for a, b in zip(ix, k)) <= 1 for k in kept):
@@ -271,7 +272,7 @@ def multistart(loss: Callable, axes: dict, *, starts: int = 3, iterations: int =
     _, grid = grid_search(loss, axes, fixed)
     if not np.isfinite(grid).any():
         raise FitError("multistart: every grid point failed (a failed run or a non-finite loss)", 0, None)
-    # a grid without a strict local minimum (a plateau) still starts from its lowest point
+    # a grid without a local minimum (a plateau) still starts from its lowest point
     minima = grid_minima(grid)[:starts] or [tuple(int(i) for i in np.unravel_index(np.argmin(grid), grid.shape))]
     each = iterations // len(minima)
     if each < 1:
