@@ -215,8 +215,12 @@ def grid_search(loss: Callable, axes: dict, fixed: dict | None = None):
         value, aux = f({**fixed, **{n: jnp.asarray(v[i]) for n, v, i in zip(names, values, idx)}})
         value = float(value)
         grid[idx] = value if np.isfinite(value) and not int(aux["status"]) else np.inf
-    best = np.unravel_index(np.argmin(grid), grid.shape)
-    return {**fixed, **{n: float(v[i]) for n, v, i in zip(names, values, best)}}, grid
+    return _grid_point(axes, np.unravel_index(np.argmin(grid), grid.shape), fixed), grid
+
+
+def _grid_point(axes: dict, idx, fixed: dict | None) -> dict:
+    """theta at grid index idx of ``axes`` (floats), with the fixed parameters."""
+    return {**(fixed or {}), **{n: float(np.asarray(axes[n], float)[i]) for n, i in zip(axes, idx)}}
 
 
 def grid_minima(grid) -> list:
@@ -267,8 +271,6 @@ def multistart(loss: Callable, axes: dict, *, starts: int = 3, iterations: int =
     if starts < 1:
         raise ValueError(f"starts must be >= 1, got {starts!r}")
     t0 = time.perf_counter()
-    names = list(axes)
-    values = [np.asarray(axes[n], float) for n in names]
     _, grid = grid_search(loss, axes, fixed)
     if not np.isfinite(grid).any():
         raise FitError("multistart: every grid point failed (a failed run or a non-finite loss)", 0, None)
@@ -277,8 +279,7 @@ def multistart(loss: Callable, axes: dict, *, starts: int = 3, iterations: int =
     each = iterations // len(minima)
     if each < 1:
         raise ValueError(f"iterations = {iterations} cannot be shared between {len(minima)} starts")
-    fixed = {} if fixed is None else dict(fixed)
-    thetas0 = [{**fixed, **{n: float(v[i]) for n, v, i in zip(names, values, ix)}} for ix in minima]
+    thetas0 = [_grid_point(axes, ix, fixed) for ix in minima]
     fits = []
     for theta0 in thetas0:
         try:
