@@ -91,16 +91,17 @@ def _two_parameter_fit(args, case, sc, steps, make_bed, *, truth, theta0, bounds
     """Records from the true (height, shift), a gradient check at theta0, an Adam fit; the
     position error is relative to the sill length."""
     observe = inverse.simulation_loss(sc, steps, make_bed, lambda info, s: jnp.zeros(()))
-    record = _recorder(observe, truth)
+    key = {"depth": "gauges", "level": "levels"}[args.observe]
+    record = _recorder(observe, truth, key)
     obs = record(truth)
 
     def misfit(info, s):
-        return jnp.mean((info["gauges"] - obs) ** 2) / depth_scale**2 * 1e4
+        return jnp.mean((info[key] - obs) ** 2) / depth_scale**2 * 1e4
 
     loss = inverse.simulation_loss(sc, steps, make_bed, misfit)
     rel = lambda t: {"height": abs(t["height"] - truth["height"]) / truth["height"],
                      "shift": abs(t["shift"] - truth["shift"]) / sill_length}
-    head = dict(case=case, optimizer=args.optimizer, small=args.small, d0=sc.config.d0, t_record=args.t_record, steps=steps,
+    head = dict(case=case, observe=args.observe, optimizer=args.optimizer, small=args.small, d0=sc.config.d0, t_record=args.t_record, steps=steps,
                 gauges=[list(g) for g in sc.config.gauges],
                 extra_config=json.loads(args.extra) if args.extra else {},
                 particles=int(sc.state.xi.size), frozen_ds=args.frozen_ds, max_cond=sc.config.max_cond,
@@ -208,13 +209,14 @@ def _multistart(args, loss, truth, heights, shifts, bounds, rel):
                      target_met=max(rows[best]["relative_error"].values()) <= 0.02 and spent <= 50)
 
 
-def _recorder(observe, truth):
-    """theta -> gauge records (steps, G), jitted; the run with the true bed must succeed."""
+def _recorder(observe, truth, key="gauges"):
+    """theta -> gauge records (steps, G), jitted: depths (key "gauges") or levels ("levels");
+    the run with the true bed must succeed."""
     run = jax.jit(lambda th: observe(th)[1])
     status = int(run(truth)["status"])
     if status:
         raise SystemExit(f"the run with the true bed failed: {jaxsph.state.describe(status)}")
-    return lambda th: run(th)["gauges"]
+    return lambda th: run(th)[key]
 
 
 def _fd_check(loss, theta, names, eps=(1e-6,)):
@@ -250,7 +252,7 @@ def tag_of(args) -> str:
             + (f"_t{args.t_record:g}" if args.t_record != 1.0 else "") + ("_frozen_ds" if args.frozen_ds else "")
             + (f"_cond{args.max_cond:g}" if args.max_cond else "") + (f"_fsw{args.fs_width:g}" if args.fs_width is not None else "")
             + (f"_gauges{args.gauge_x[0]:g}-{args.gauge_x[1]:g}" if tuple(args.gauge_x) != (30.0, 36.0) else "")
-            + (f"_{args.extra_tag}" if args.extra_tag else "") + ("_lbfgs" if args.optimizer == "lbfgs" else "")
+            + (f"_{args.extra_tag}" if args.extra_tag else "") + ("_level" if args.observe == "level" else "") + ("_lbfgs" if args.optimizer == "lbfgs" else "")
             + (f"_at{args.start[0]:g},{args.start[1]:g}" if args.start else "") + ("_check" if args.check_only else "") + ("_scan" if args.scan else "")
             + (f"_scanstart{args.scan_start[0]}x{args.scan_start[1]}" if args.scan_start else "")
             + (f"_multistart{args.multistart}" if args.multistart else ""))
@@ -275,7 +277,7 @@ def _plot_fit(args, out, sc, make_bed, rec, obs, theta0, th, truth, x_range):
                    label="initial" if i == 0 else None)
         ax[2].plot(t_axis, np.asarray(rec({k: jnp.asarray(v) for k, v in th.items()}))[:, i], "b:", lw=1.5,
                    label="fitted" if i == 0 else None)
-    ax[2].set_xlabel("t [s]"); ax[2].set_ylabel("gauge depth [cm]"); ax[2].legend(fontsize=7)
+    ax[2].set_xlabel("t [s]"); ax[2].set_ylabel(f"gauge {args.observe} [cm]"); ax[2].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(Path(args.results) / f"inverse_{args.case}{tag_of(args)}.png", dpi=110)
 
@@ -340,6 +342,9 @@ def main():
                     help="(a, b): Config.free_surface_width (default 0.05: blended, continuous; 0: flagged Dirichlet rows)")
     ap.add_argument("--gauge-x", type=float, nargs=2, default=(30.0, 36.0),
                     help="(a'): the two gauges' x [cm] (default 30 and 36, downstream of the sill)")
+    ap.add_argument("--observe", choices=("depth", "level"), default="depth",
+                    help="(a, a'): what the gauges record: the water depth above the bed, or the free-surface "
+                         "elevation h(x_g) + depth (what a gauge fixed to the flume measures over an unknown bed)")
     ap.add_argument("--fd-eps", type=float, nargs="+", default=[1e-6], help="(a): central-difference steps")
     ap.add_argument("--check-only", action="store_true", help="(a): the gradient check, no fit")
     ap.add_argument("--start", type=float, nargs=2, default=None, metavar=("HEIGHT", "SHIFT"),

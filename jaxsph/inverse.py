@@ -70,7 +70,9 @@ def simulation_loss(scene, n_steps: int, make_bathymetry: Callable, misfit: Call
     """loss(theta) -> (value, aux) for a scene run n_steps steps over make_bathymetry(theta).
 
     misfit(info, state) -> scalar, with info the per-step records of ``solver.simulate``
-    (``info["gauges"]`` (n_steps, G) depths at the scene's gauges) and state the final state.
+    (``info["gauges"]`` (n_steps, G) depths at the scene's gauges; ``info["levels"]`` the same as
+    free-surface elevations h(x_g) + depth, what a gauge fixed to the flume measures when the bed
+    is unknown) and state the final state.
     The neighbor list is allocated once, with capacity_factor times the initial occupancy (and
     as many extra slots per cell of its cell list); an overflow during a run shows in
     aux["status"] (and makes ``fit`` stop).
@@ -81,13 +83,16 @@ def simulation_loss(scene, n_steps: int, make_bathymetry: Callable, misfit: Call
     # extra_capacity to both): particles that bunch up in a cell overflow it otherwise
     extra = int(np.ceil((capacity_factor - 1.0) * probe.max_occupancy))
     nbrs = search.allocate(scene.state.xi, scene.state.zeta, extra_capacity=extra)
+    gauge_x = jnp.asarray([x for _, x in scene.config.gauges], scene.state.xi.dtype) if scene.config.gauges else None
 
     def loss(theta):
         b = make_bathymetry(theta)
         s0 = scene.state_for(b) if scene.state_for is not None else scene.state
         params = scene.params._replace(bathymetry=b)
         (s, _), info = solver.simulate(scene.config, params, s0, nbrs, n_steps, checkpoint=checkpoint)
-        return misfit(info, s), {"status": s.status, "gauges": info.get("gauges"),
+        if gauge_x is not None:
+            info = dict(info, levels=info["gauges"] + b.h(gauge_x))
+        return misfit(info, s), {"status": s.status, "gauges": info.get("gauges"), "levels": info.get("levels"),
                                  "free_surface_count": info["free_surface_count"]}
 
     return loss

@@ -1,4 +1,5 @@
 """jaxsph.inverse.fit on analytic losses: bounds, histories, optimizers and every stop."""
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -114,3 +115,21 @@ def test_multistart_goes_on_past_a_failed_start_and_checks_its_input():
     with pytest.raises(ValueError, match="cannot be shared"):
         inverse.multistart(_narrow_and_wide, {"a": np.linspace(-1.9, 1.9, 8), "b": [0.0, 1.0]}, starts=2,
                            iterations=1)
+
+
+def test_simulation_loss_records_depths_and_levels():
+    """info["levels"] is the free-surface elevation h(x_g) + depth, differentiable in the bed; a
+    gauge on the sill's crest sees the two differ by the bed, one over the flat bed not at all."""
+    from jaxsph import bathymetry as bm
+    from jaxsph import scenes
+
+    make = lambda hgt: bm.TriangularSill(2.0, 4.0, 6.0, hgt, 1.0)
+    sc = scenes.sloshing(width=10.0, depth=4.0, amplitude=0.5, d0=1.0, bathymetry=make(1.0),
+                         gauges=(("crest", 4.0), ("flat", 8.5)), shifting=False, dynamic_stabilizer=False)
+    loss = inverse.simulation_loss(sc, 3, make, lambda info, s: jnp.sum(info["levels"][:, 0]))
+    (value, aux), grad = jax.value_and_grad(loss, has_aux=True)(1.0)
+    depth, level = np.asarray(aux["gauges"]), np.asarray(aux["levels"])
+    assert depth.shape == level.shape == (3, 2) and int(aux["status"]) == 0
+    assert np.allclose(level[:, 0] - depth[:, 0], float(make(1.0).h(jnp.asarray(4.0))), atol=1e-12)
+    assert np.allclose(level[:, 1], depth[:, 1], atol=1e-12) and np.isclose(value, level[:, 0].sum())
+    assert np.isfinite(grad) and grad != 0.0
