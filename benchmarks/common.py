@@ -64,13 +64,13 @@ def sill_bed(height, shift=0.0):
     return bm.TriangularSill(14.0 + shift, 20.0 + shift, 26.0 + shift, height, 2.0)
 
 
-def sloshing_over_sill(d0, bed, gauge_x=(30.0, 36.0), **config):
-    """A sloshing tank 40 x 10 cm (surface 10 + 1.5 cos(pi x / 40) cm) over ``bed``, gauges A, B
-    at gauge_x (default 30 and 36 cm), shifting off, no pressure clamp (the gradient setting);
-    config: Config overrides."""
+def sloshing_over_sill(d0, bed, gauge_x=(30.0, 36.0), amplitude=1.5, **config):
+    """A sloshing tank 40 x 10 cm (surface 10 + amplitude cos(pi x / 40) cm, default 1.5) over
+    ``bed``, gauges A, B at gauge_x (default 30 and 36 cm), shifting off, no pressure clamp (the
+    gradient setting); config: Config overrides."""
     from jaxsph import scenes
 
-    return scenes.sloshing(width=40.0, depth=10.0, amplitude=1.5, d0=d0, bathymetry=bed,
+    return scenes.sloshing(width=40.0, depth=10.0, amplitude=amplitude, d0=d0, bathymetry=bed,
                            gauges=tuple(zip(("A", "B"), map(float, gauge_x))), shifting=False, clamp_pressure=False,
                            **config)
 

@@ -71,10 +71,10 @@ def wave_case(args):
 
     make_bed = lambda theta: sill_bed(theta["height"], theta["shift"])
     truth = {"height": 3.0, "shift": 0.0}
-    sc = sloshing_over_sill(d0, make_bed(truth), gauge_x=args.gauge_x, **_overrides(args))
+    sc = sloshing_over_sill(d0, make_bed(truth), gauge_x=args.gauge_x, amplitude=args.amplitude, **_overrides(args))
     return _two_parameter_fit(args, "wave", sc, steps, make_bed, truth=truth, theta0={"height": 2.4, "shift": 2.0},
                               bounds={"height": (0.5, 5.5), "shift": (-6.0, 6.0)}, sill_length=12.0,
-                              depth_scale=10.0, x_range=(0.0, 40.0), extra={})
+                              depth_scale=10.0, x_range=(0.0, 40.0), extra={"amplitude": args.amplitude})
 
 
 def _overrides(args) -> dict:
@@ -252,7 +252,8 @@ def tag_of(args) -> str:
             + (f"_t{args.t_record:g}" if args.t_record != 1.0 else "") + ("_frozen_ds" if args.frozen_ds else "")
             + (f"_cond{args.max_cond:g}" if args.max_cond else "") + (f"_fsw{args.fs_width:g}" if args.fs_width is not None else "")
             + (f"_gauges{args.gauge_x[0]:g}-{args.gauge_x[1]:g}" if tuple(args.gauge_x) != (30.0, 36.0) else "")
-            + (f"_{args.extra_tag}" if args.extra_tag else "") + ("_level" if args.observe == "level" else "") + ("_lbfgs" if args.optimizer == "lbfgs" else "")
+            + (f"_{args.extra_tag}" if args.extra_tag else "") + ("_level" if args.observe == "level" else "")
+            + (f"_amp{args.amplitude:g}" if args.amplitude != 1.5 else "") + ("_lbfgs" if args.optimizer == "lbfgs" else "")
             + (f"_at{args.start[0]:g},{args.start[1]:g}" if args.start else "") + ("_check" if args.check_only else "") + ("_scan" if args.scan else "")
             + (f"_scanstart{args.scan_start[0]}x{args.scan_start[1]}" if args.scan_start else "")
             + (f"_multistart{args.multistart}" if args.multistart else ""))
@@ -345,6 +346,8 @@ def main():
     ap.add_argument("--observe", choices=("depth", "level"), default="depth",
                     help="(a, a'): what the gauges record: the water depth above the bed, or the free-surface "
                          "elevation h(x_g) + depth (what a gauge fixed to the flume measures over an unknown bed)")
+    ap.add_argument("--amplitude", type=float, default=1.5,
+                    help="(a'): the sloshing wave's initial surface amplitude [cm] (default 1.5)")
     ap.add_argument("--fd-eps", type=float, nargs="+", default=[1e-6], help="(a): central-difference steps")
     ap.add_argument("--check-only", action="store_true", help="(a): the gradient check, no fit")
     ap.add_argument("--start", type=float, nargs=2, default=None, metavar=("HEIGHT", "SHIFT"),
