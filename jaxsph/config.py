@@ -74,10 +74,7 @@ class Config:
     stops the run); walls (xi_min, xi_max, zeta_min) of the closed tank [length]: a fluid
     particle beyond them has penetrated a wall.
     Operators: scheme "2nd-1st" or "0th-0th" (Table 1); transform False compiles the coordinate
-    transformation out (flat bed); min_neighbors / max_cond the correction-matrix guard;
-    guard_width [decades of the condition number, >= 0]: 0 (default) switches a correction to its
-    fallback at max_cond; > 0 blends the two from max_cond / 10^guard_width up to max_cond, so
-    that the run is continuous in the particle positions (gradient work).
+    transformation out (flat bed); min_neighbors / max_cond the correction-matrix guard.
     Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
     surface_offset: Dirichlet value rho0 g max(n_y, 0) delta instead of 0 (jaxsph.pressure);
     surface_depth: how delta is found, "half_spacing" (default: d0 / 2 on every flagged particle)
@@ -182,7 +179,6 @@ class Config:
     transform: bool = True
     min_neighbors: int = 6
     max_cond: float = 1e6
-    guard_width: float = 0.0
     free_surface_beta: float = 0.97
     free_surface_width: float = 0.05
     surface_offset: bool = True
@@ -258,8 +254,6 @@ class Config:
             raise ValueError(f"Config.reproject must be an int >= 0 (extra projections), got {self.reproject!r}")
         if not 0 < self.free_surface_beta < 1:
             raise ValueError(f"Config.free_surface_beta must be in (0, 1), got {self.free_surface_beta!r}")
-        if not (np.isfinite(self.guard_width) and self.guard_width >= 0):
-            raise ValueError(f"Config.guard_width must be a finite number >= 0 [decades], got {self.guard_width!r}")
         w = self.free_surface_width
         if not (np.isfinite(w) and 0 <= w < self.free_surface_beta):
             raise ValueError(f"Config.free_surface_width must be in [0, beta = {self.free_surface_beta!r}), "

@@ -134,16 +134,13 @@ def monaghan_pressure_gradient(p: Pairs, pressure, rho, mass):
 
 
 # ----------------------------------------------------------------------------- guards
-def _guarded_inverse(a, count, min_neighbors, max_cond, width=0.0):
+def _guarded_inverse(a, count, min_neighbors, max_cond):
     """Batched inverse of (N, n, n) matrices with a validity mask, never NaN.
 
     A matrix is accepted when its particle has >= min_neighbors neighbors and its Frobenius
     condition number ||A|| ||A^-1|| is below max_cond. Rejected (and exactly singular) matrices
     are replaced by the identity before inversion, so neither the value nor the derivative of
-    the result is NaN. weight: 1 where accepted, 0 where rejected; with width > 0 [decades] it
-    falls smoothly (C1 smoothstep in log10 cond) from 1 at max_cond / 10^width to 0 at max_cond,
-    so that a correction fades into its fallback instead of switching (``_blend``). Returns
-    (inverse (N, n, n), ok (N,) bool, cond (N,), weight (N,)).
+    the result is NaN. Returns (inverse (N, n, n), ok (N,) bool, cond (N,)).
     """
     n = a.shape[-1]
     eye = jnp.eye(n, dtype=a.dtype)
@@ -158,35 +155,20 @@ def _guarded_inverse(a, count, min_neighbors, max_cond, width=0.0):
     inv = jnp.linalg.inv(a_safe)
     cond = norm * jnp.sqrt(jnp.sum(inv * inv, axis=(-2, -1)))
     ok = usable & (cond < max_cond)
-    if width > 0:
-        u = jnp.clip((np.log10(max_cond) - jnp.log10(jnp.where(ok, cond, 1.0))) / width, 0.0, 1.0)
-        weight = jnp.where(ok, u * u * (3.0 - 2.0 * u), 0.0)
-    else:
-        weight = ok.astype(a.dtype)
-    return jnp.where(ok[:, None, None], inv, eye), ok, jnp.where(usable, cond, jnp.inf), weight
-
-
-def _blend(weight, corrected, fallback):
-    """weight (N,) * corrected + (1 - weight) * fallback for per-pair arrays (N, K, ...); exactly
-    one of the two where the weight is 1 or 0."""
-    w = weight.reshape(weight.shape + (1,) * (corrected.ndim - 1))
-    return jnp.where(w >= 1.0, corrected, jnp.where(w <= 0.0, fallback, w * corrected + (1.0 - w) * fallback))
+    return jnp.where(ok[:, None, None], inv, eye), ok, jnp.where(usable, cond, jnp.inf)
 
 
 class Corrected(NamedTuple):
     """First-order (Bonet-Lok) correction, eq. (21).
 
     gx, gy: corrected kernel gradients L_i^-1 grad_w_ij, (N, K) (the plain grad_w where the
-    guard rejected L_i, a blend of the two in the guard's ramp); ok: (N,) L_i accepted; cond:
-    (N,) Frobenius condition number of L_i; weight: (N,) the correction's share (1 or 0 unless
-    the guard ramps, ``_guarded_inverse``).
+    guard rejected L_i); ok: (N,) L_i accepted; cond: (N,) Frobenius condition number of L_i.
     """
 
     gx: jax.Array
     gy: jax.Array
     ok: jax.Array
     cond: jax.Array
-    weight: jax.Array
 
 
 def missing_support(p: Pairs):
@@ -212,18 +194,15 @@ def correction_matrix(p: Pairs):
     return jnp.einsum("nka,nkb->nab", vg, r)
 
 
-def corrected_kernel_gradient(p: Pairs, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_COND, guard_width=0.0):
+def corrected_kernel_gradient(p: Pairs, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_COND):
     """Eq. (21): grad~w_ij = L_i^-1 grad_w_ij, with the guard of ``_guarded_inverse``.
 
-    Fallback where L_i is rejected: the uncorrected grad_w (0th-order gradient); with
-    guard_width > 0 [decades of cond] the two blend over the guard's ramp.
+    Fallback where L_i is rejected: the uncorrected grad_w (0th-order gradient).
     """
-    linv, ok, cond, weight = _guarded_inverse(correction_matrix(p), p.count, min_neighbors, max_cond, guard_width)
+    linv, ok, cond = _guarded_inverse(correction_matrix(p), p.count, min_neighbors, max_cond)
     gx = linv[:, 0, 0, None] * p.gx + linv[:, 0, 1, None] * p.gy
     gy = linv[:, 1, 0, None] * p.gx + linv[:, 1, 1, None] * p.gy
-    if guard_width > 0:
-        gx, gy = _blend(weight, gx, p.gx), _blend(weight, gy, p.gy)
-    return Corrected(gx, gy, ok, cond, weight)
+    return Corrected(gx, gy, ok, cond)
 
 
 def first_order_gradient_stencil(p: Pairs, c: Corrected) -> Stencil:
@@ -244,18 +223,16 @@ class SPH2(NamedTuple):
         particles whose M_i was rejected by the guard;
     gradient: the second-order gradient stencil (N, K, 2), the first-order one where M_i was
         rejected;
-    ok: (N,) M_i accepted (and L_i accepted); cond: (N,) Frobenius condition number of M_i;
-    weight: (N,) SPH(2)'s share against the fallbacks (M_i's guard weight times L_i's).
+    ok: (N,) M_i accepted (and L_i accepted); cond: (N,) Frobenius condition number of M_i.
     """
 
     second: Stencil
     gradient: Stencil
     ok: jax.Array
     cond: jax.Array
-    weight: jax.Array
 
 
-def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_COND, guard_width=0.0) -> SPH2:
+def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_COND) -> SPH2:
     """Builds the SPH(2) second-derivative and second-order gradient stencils (METHOD.md §2.3).
 
         q_ij = [x^2, y^2, xy],  g_i^c = sum_k V_k q_ik[c] grad~w_ik,  p_ij = q_ij - r_ij . g_i
@@ -264,8 +241,6 @@ def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_CO
         <grad phi>^2nd = <grad phi>^1st - 1/2 sum_c g_i^c D_c
 
     Exact for quadratic fields at any particle with an accepted M_i (truncated support too).
-    With guard_width > 0 (decades of cond) SPH(2) fades into its fallbacks (Espanol-Revenga,
-    the first-order gradient) over the guard's ramp instead of switching.
     """
     q = jnp.stack([p.dx * p.dx, p.dy * p.dy, p.dx * p.dy], -1)  # (N, K, 3)
     vg = jnp.stack([p.vol * c.gx, p.vol * c.gy], -1)  # (N, K, 2) = first-order coefficients
@@ -274,19 +249,16 @@ def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_CO
     vf = jnp.where(p.mask, p.vol * (p.dx * c.gx + p.dy * c.gy) / p.r**4, 0.0)
     m = jnp.einsum("nk,nkc,nkd->ncd", vf, q, pvec)
     s = jnp.einsum("nk,nkc,nkd->ncd", vf, q, jnp.stack([p.dx, p.dy], -1))  # (N, 3, 2)
-    minv, ok, cond, weight = _guarded_inverse(m, p.count, min_neighbors, max_cond, guard_width)
+    minv, ok, cond = _guarded_inverse(m, p.count, min_neighbors, max_cond)
     ok = ok & c.ok
-    weight = weight * c.weight
     t = vf[..., None] * q - jnp.einsum("ncd,nkd->nkc", s, vg)
     raw = 2.0 * jnp.einsum("nce,nke->nkc", minv, t)  # [xx, yy, 2xy]
     grad2 = vg - 0.5 * jnp.einsum("ncd,nkc->nkd", g, raw)
     second = raw * jnp.array([1.0, 1.0, 0.5], raw.dtype)
     es = espanol_revenga_stencil(p).coef
-    if guard_width > 0:
-        return SPH2(Stencil(p.idx, _blend(weight, second, es)), Stencil(p.idx, _blend(weight, grad2, vg)), ok, cond, weight)
     okk = ok[:, None, None]
     return SPH2(Stencil(p.idx, jnp.where(okk, second, es)),
-                Stencil(p.idx, jnp.where(okk, grad2, vg)), ok, cond, weight)
+                Stencil(p.idx, jnp.where(okk, grad2, vg)), ok, cond)
 
 
 # ----------------------------------------------------------------------------- convenience

@@ -100,7 +100,7 @@ def make_step(config: Config):
     d0, h = config.d0, config.h
     vol0 = d0 * d0
     lattice_ratio = reference_density(config)  # rho0_ref / rho0
-    guard = dict(min_neighbors=config.min_neighbors, max_cond=config.max_cond, guard_width=config.guard_width)
+    guard = dict(min_neighbors=config.min_neighbors, max_cond=config.max_cond)
     xi_min, xi_max, zeta_min = config.walls
     solve_ppe = ppe_solver(config)
 

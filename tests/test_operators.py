@@ -183,38 +183,3 @@ def test_float32_accuracy_cost(report):
     report(f"float32 cost, quadratic on 24x24 jittered lattice (|phi| <= 1.3e3): SPH(2) max error "
            f"{e32['sph2'][0]:.2g} interior / {e32['sph2'][1]:.2g} truncated (float64: {e64['sph2'][0]:.2g} / "
            f"{e64['sph2'][1]:.2g}); 2nd-order gradient {e32['gradient_2nd'][0]:.2g} / {e32['gradient_2nd'][1]:.2g}")
-
-
-def test_guard_ramp_makes_the_fallback_continuous():
-    """Config.guard_width: with a hard guard (width 0) the SPH(2) stencil of a particle jumps to
-    the fallback when its condition number crosses max_cond; with a ramp of one decade it fades,
-    so max_cond a hair either side of that number changes nothing visible, and far from the
-    ramp the stencils are those of the hard guard."""
-    x, y, vol = acc.jittered_lattice(8, 8, 1.0, 0.1, seed=2)
-    nbrs = acc.lattice_neighbors(x, y, 1.2)
-    p = op.pairs(jnp.asarray(x), jnp.asarray(y), jnp.asarray(vol), nbrs.idx, 1.2)
-
-    def stencil(max_cond, width):
-        c = op.corrected_kernel_gradient(p, max_cond=1e12, guard_width=width)  # L always accepted
-        s = op.sph2(p, c, max_cond=max_cond, guard_width=width)
-        return np.asarray(s.second.coef), np.asarray(s.weight), np.asarray(s.cond)
-
-    _, _, cond = stencil(1e12, 0.0)
-    edge = ~acc.interior(x, y, 2.4) & np.isfinite(cond)
-    i = int(np.flatnonzero(edge)[np.argmax(cond[edge])])  # the worst-conditioned usable edge particle
-    lo, hi = cond[i] * (1 - 1e-6), cond[i] * (1 + 1e-6)
-    hard_lo, hard_hi = stencil(lo, 0.0)[0], stencil(hi, 0.0)[0]
-    ramp_lo, ramp_hi = stencil(lo, 1.0)[0], stencil(hi, 1.0)[0]
-    assert np.abs(hard_hi[i] - hard_lo[i]).max() > 0.1  # the switch
-    assert np.abs(ramp_hi[i] - ramp_lo[i]).max() < 1e-6  # the ramp: continuous (weight ~0 there)
-    # inside the ramp the weight is strictly between 0 and 1 and the stencil a blend
-    mid, w, _ = stencil(cond[i] * 10**0.5, 1.0)
-    assert 0.0 < w[i] < 1.0
-    accepted, fallback = stencil(1e12, 0.0)[0][i], stencil(cond[i] / 2, 0.0)[0][i]
-    assert np.allclose(mid[i], w[i] * accepted + (1 - w[i]) * fallback, atol=1e-12)
-    # far below max_cond / 10 every weight is 1 and the result is the hard guard's, bit for bit
-    top = cond[np.isfinite(cond)].max() * 100
-    full, w_full, _ = stencil(top, 1.0)
-    hard, w_hard, _ = stencil(top, 0.0)
-    assert np.array_equal(w_full, w_hard) and set(np.unique(w_full)) <= {0.0, 1.0}
-    assert np.array_equal(full, hard)
