@@ -130,7 +130,7 @@ class Config:
     without a pressure transient: its first step's bulk pressure is 30-60 % high with "zero"; the
     dam-break front at d0 = 2 cm is slower with it, G1 not reached by 1 s against 0.97 s).
     PPE: ppe_solver (krylov.METHODS), ppe_tol (relative residual target), ppe_accept (a larger
-    true residual stops the run), ppe_maxiter, ppe_fallback (a method that redoes a solve whose
+    true residual, or one above ppe_tol where that is looser, stops the run), ppe_maxiter, ppe_fallback (a method that redoes a solve whose
     true residual exceeds ppe_accept, from where it stopped; None: no second try); ppe_precond:
     "multigrid" (one aggregation V-cycle, ``jaxsph.multigrid``: ~10x fewer iterations, each
     ~3.5x dearer), "jacobi", or "auto" (default: multigrid where ``multigrid.worthwhile``, i.e.

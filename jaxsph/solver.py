@@ -255,7 +255,7 @@ def make_step(config: Config):
         finite = jnp.all(jnp.isfinite(xi1) & jnp.isfinite(zeta1) & jnp.isfinite(u1)
                          & jnp.isfinite(v1) & jnp.isfinite(p_new))
         status |= jnp.where(finite, 0, st.NAN)
-        status |= jnp.where((sol.residual <= config.ppe_accept) & rp_ok, 0, st.PPE_NOT_CONVERGED)
+        status |= jnp.where((sol.residual <= accept_threshold(config, config.ppe_tol)) & rp_ok, 0, st.PPE_NOT_CONVERGED)
         pen = fluid & ((xi1 < xi_min) | (xi1 > xi_max) | (zeta1 < zeta_min))
         status |= jnp.where(jnp.any(pen), st.WALL_PENETRATION, 0)
         status |= jnp.where(jnp.any(search.outside(xi1, zeta1)), st.OUTSIDE_BOX, 0)

@@ -204,3 +204,19 @@ def test_long_step_study_smoke(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     (row,) = json.loads((tmp_path / "jacobian_smoke.json").read_text())["rows"]
     assert row["n_fluid"] == 25 and len(row["leading"]) == 6 and row["leading"][0]["abs"] > 0
+
+
+def test_ppe_tolerance_benchmark_smoke(tmp_path):
+    """benchmarks/ppe_tolerance.py at its smoke size; a tolerance looser than Config.ppe_accept runs
+    (it used to stop every run at its first step: the status compared with ppe_accept alone)."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "ppe_tolerance.py"), "--small", "--tols", "1e-8", "1e-4",
+                        "--work", str(tmp_path / "work"), "--results", str(tmp_path)], capture_output=True, text=True,
+                       timeout=900)
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = json.loads((tmp_path / "ppe_tolerance_small.json").read_text())
+    speed = {row["tol"]: row for row in out["speed"]["rows"]}
+    assert all(row["status"] == 0 and row["ms_per_step"] > 0 for row in speed.values())
+    assert speed[1e-4]["ppe_iterations_mean"] < speed[1e-8]["ppe_iterations_mean"]
+    assert 1e-6 < speed[1e-4]["ppe_residual_max"] <= 1e-4
+    assert all(row["diagnosis"] == "ok" for row in out["cadam"]["rows"]) and out["cadam"]["rows"][0]["gap_mean"] == 0
+    assert all(row["stable"] for row in out["tank"]["rows"]) and (tmp_path / "ppe_tolerance_small.png").exists()
