@@ -2,6 +2,7 @@
 
   python benchmarks/ppe_tolerance.py --tols 1e-8 1e-6 1e-4 1e-3     # the three parts below
   python benchmarks/ppe_tolerance.py --small                        # the suite's smoke size
+  python benchmarks/ppe_tolerance.py --parts cadam --tols 9e-9 1e-8  # one part: two tight solves
 
 speed     PySPH's 2D dam break as a jaxsph scene (benchmarks/pysph_compare.py, --dx 0.01: 23,618
           particles): from the state after --warmup steps at the default tolerance, --steps steps with
@@ -134,8 +135,9 @@ def figure(out, path):
         rows = [r for r in out[part]["rows"] if r["tol"] in ms]
         x = [ms[r["tol"]] for r in rows]
         a.loglog(x, [r[key] for r in rows], "o-", label=label)
-        if part == "cadam":
-            a.loglog(x, [max(r["gap_mean"], 1e-6) for r in rows], "s--", label="CADAM: RMS gap to the tightest / H0")
+        if part == "cadam":  # the reference (gap 0) left out
+            gap = [(xi, r["gap_mean"]) for xi, r in zip(x, rows) if r["tol"] != out["cadam"]["reference_tol"]]
+            a.loglog(*zip(*gap), "s--", label=f"CADAM: RMS gap to tol {out['cadam']['reference_tol']:g}'s records / H0")
         for xi, r in zip(x, rows):
             a.annotate(f"{r['tol']:g}", (xi, r[key]), fontsize=8, xytext=(4, 4), textcoords="offset points")
         a.set_xlabel(f"ms a step, PySPH's dam break ({out['speed']['particles']} particles)")
@@ -159,14 +161,22 @@ def main():
     ap.add_argument("--small", action="store_true", help="smoke size: dx 0.05, 3 steps, CADAM 0.2 s, tank 0.05 s")
     ap.add_argument("--work", type=Path, default=Path("ppe_tolerance_work"))
     ap.add_argument("--results", type=Path, default=RESULTS)
+    ap.add_argument("--parts", nargs="+", choices=("speed", "cadam", "tank"), default=["speed", "cadam", "tank"])
+    ap.add_argument("--replot", action="store_true", help="redraw the figure from the results' JSON")
     args = ap.parse_args()
+    if args.replot:
+        name = "ppe_tolerance" + ("_small" if args.small else "")
+        figure(__import__("json").loads((Path(args.results) / f"{name}.json").read_text()), Path(args.results) / f"{name}.png")
+        return
     if args.small:
         args.dx, args.warmup, args.steps, args.repeats = 0.05, 3, 3, 1
         args.cadam_t, args.tank_t = 0.2, 0.05
-    out = dict(speed=speed(args), cadam=cadam_part(args), tank=tank_part(args))
-    name = "ppe_tolerance" + ("_small" if args.small else "")
+    parts = {"speed": speed, "cadam": cadam_part, "tank": tank_part}
+    out = {p: parts[p](args) for p in args.parts}
+    name = "ppe_tolerance" + ("_small" if args.small else "") + ("" if len(args.parts) == 3 else "_" + "_".join(args.parts))
     path = write(name, out, Path(args.results))
-    figure(out, Path(args.results) / f"{name}.png")
+    if len(args.parts) == 3:
+        figure(out, Path(args.results) / f"{name}.png")
     print(path)
 
 
