@@ -95,7 +95,7 @@ def run_pysph(py: Path, scheme: str, dx: float, tf: float, work: Path) -> dict:
     return dict(wall_s=wall, particles=grab("PARTICLES"), steps=grab("ITERATIONS"), tf=tf)
 
 
-def scene(dx: float, dt: float, ppe_precond: str):
+def scene(dx: float, dt: float, ppe_precond: str, ppe_tol: float | None = None):
     """PySPH's dam break as a jaxsph scene: column 1 x 2 m at the left wall of a 4 x 4 m tank."""
     import numpy as np
 
@@ -108,12 +108,13 @@ def scene(dx: float, dt: float, ppe_precond: str):
     flat = bm.Flat(0.0)
     xi, zeta, kind = column_particles(TANK, TANK, dx, layers, lambda x: np.where(x < W_COLUMN, H_COLUMN, -np.inf),
                                       flat, stretch=False)
-    config = tank_config(TANK, TANK, dx, layers, transform=False, adaptive_dt=True, ppe_precond=ppe_precond)
+    config = tank_config(TANK, TANK, dx, layers, transform=False, adaptive_dt=True, ppe_precond=ppe_precond,
+                         **({} if ppe_tol is None else {"ppe_tol": ppe_tol}))
     params = Params(bathymetry=flat, nu=1e-6, alpha=50.0 * dt, gravity=G, rho0=RHO0, dt=dt)
     return Scene("pysph_dam_break", config, params, initial_state(xi, zeta, kind, "float64"), {"dx": dx}, "SI", 1.0, 0.1)
 
 
-def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str) -> dict:
+def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, ppe_tol: float | None = None) -> dict:
     """jaxsph.run (the driver: neighbor reallocation, error diagnosis) in chunks of 25 steps.
 
     us_per_particle_step: the median chunk that advanced, compiled (neither the first call nor a
@@ -123,7 +124,7 @@ def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str) -> dict:
 
     import jaxsph
 
-    sc = scene(dx, dt, ppe_precond)
+    sc = scene(dx, dt, ppe_precond, ppe_tol)
     n = int(sc.state.xi.size)
     timings, events, res = [], [], dict(particles=n)
     steps = 0
@@ -154,6 +155,9 @@ def main():
     ap.add_argument("--t", type=float, nargs=2, default=[0.05, 0.1], help="the two PySPH end times [s]")
     ap.add_argument("--schemes", nargs="+", default=["sisph", "iisph"])
     ap.add_argument("--preconds", nargs="+", default=["jacobi", "multigrid"])
+    ap.add_argument("--ppe-tols", type=float, nargs="+", default=[None],
+                    help="jaxsph's Config.ppe_tol, each run in turn (default: the Config default, 1e-8); "
+                         "results keyed <precond>_tol<T>")
     ap.add_argument("--split", type=int, default=0, metavar="STEPS",
                     help="also split a jaxsph step's cost (common.step_split after 2 x STEPS steps from rest)")
     ap.add_argument("--skip-pysph", action="store_true", help="jaxsph only (the suite's smoke run)")
@@ -182,18 +186,23 @@ def main():
         runs = out["pysph"]["sisph"]["runs"]
         dt = out["dt_sisph_taken"] = (runs[1]["tf"] - runs[0]["tf"]) / (runs[1]["steps"] - runs[0]["steps"])
     out["dt_jaxsph_max"] = dt
+    keys = []
     for p in args.preconds:
-        out["jaxsph"][p] = run_jaxsph(args.dx, dt, args.t[1], p)
-        print("jaxsph 2nd-1st", p, out["jaxsph"][p], flush=True)
+        for tol in args.ppe_tols:
+            key = p if tol is None else f"{p}_tol{tol:g}"
+            out["jaxsph"][key] = run_jaxsph(args.dx, dt, args.t[1], p, tol)
+            keys.append(key)
+            print("jaxsph 2nd-1st", key, out["jaxsph"][key], flush=True)
     if args.split:
         out["jaxsph_split"] = {p: step_split(scene(args.dx, dt, p), args.split) for p in args.preconds}
         print("jaxsph split", json.dumps(out["jaxsph_split"], indent=1), flush=True)
     out["ratios"] = {f"jaxsph_{p}_over_pysph_{s}": dict(
         per_particle_step=out["jaxsph"][p]["us_per_particle_step"] / out["pysph"][s]["us_per_particle_step"],
         per_simulated_s=out["jaxsph"][p]["wall_s_per_simulated_s_at_most_dt"] / out["pysph"][s]["wall_s_per_simulated_s"])
-        for p in args.preconds for s in out["pysph"] if "us_per_particle_step" in out["jaxsph"][p]}
+        for p in keys for s in out["pysph"] if "us_per_particle_step" in out["jaxsph"][p]}
     print(json.dumps(out["ratios"], indent=1))
-    print(write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else ""), out, args.results))
+    tols = "".join(f"_tol{t:g}" for t in args.ppe_tols if t is not None)
+    print(write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else "") + tols, out, args.results))
 
 
 if __name__ == "__main__":
