@@ -117,9 +117,11 @@ def scene(dx: float, dt: float, ppe_precond: str, ppe_tol: float | None = None):
 def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, ppe_tol: float | None = None) -> dict:
     """jaxsph.run (the driver: neighbor reallocation, error diagnosis) in chunks of 25 steps.
 
-    us_per_particle_step: the median chunk that advanced, compiled (neither the first call nor a
-    call that overflowed or followed a reallocation); overall_us_per_particle_step: every call
-    after the first over the steps they advanced (reallocations and their recompiles included)."""
+    us_per_particle_step: the median chunk that advanced 25 steps, compiled (neither the first call,
+    nor a call that overflowed or followed a reallocation, nor the last call, which may stop short at
+    t_end); overall_us_per_particle_step: every call after the first over the steps they advanced
+    (reallocations and their recompiles included). Per simulated second: the same two, the steps
+    taken at the run's mean dt (t_end / steps; the step is adaptive, bounded by dt)."""
     import numpy as np
 
     import jaxsph
@@ -136,16 +138,18 @@ def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, ppe_tol: fl
         res["diagnosis"] = str(e)
         steps = int(e.state.step)
     overflowed = {e["call"] for e in events}
-    bad = {0} | overflowed | {c + 1 for c in overflowed}  # compiling or cut short
+    bad = {0, len(timings) - 1} | overflowed | {c + 1 for c in overflowed}  # compiling, cut short or short
     steady = [t for i, t in enumerate(timings) if i not in bad]
-    res.update(chunks=len(timings), steps=steps, reallocations=events, compile_s=compile_estimate(timings),
-               chunk_wall_s=timings)
+    mean_dt = t_end / max(steps, 1)
+    res.update(chunks=len(timings), steps=steps, mean_dt=mean_dt, reallocations=events,
+               compile_s=compile_estimate(timings), chunk_wall_s=timings, steady_chunks=len(steady))
     if steady:
         res.update(us_per_particle_step=1e6 * float(np.median(steady)) / (25 * n),
-                   wall_s_per_simulated_s_at_most_dt=float(np.median(steady)) / (25 * dt))
+                   wall_s_per_simulated_s_steady=float(np.median(steady)) / (25 * mean_dt))
     first_steps = min(steps, 25) if 0 not in overflowed else 0
     if steps > first_steps:
         res["overall_us_per_particle_step"] = 1e6 * sum(timings[1:]) / ((steps - first_steps) * n)
+        res["wall_s_per_simulated_s"] = sum(timings[1:]) / ((steps - first_steps) * mean_dt)
     return res
 
 
@@ -198,7 +202,9 @@ def main():
         print("jaxsph split", json.dumps(out["jaxsph_split"], indent=1), flush=True)
     out["ratios"] = {f"jaxsph_{p}_over_pysph_{s}": dict(
         per_particle_step=out["jaxsph"][p]["us_per_particle_step"] / out["pysph"][s]["us_per_particle_step"],
-        per_simulated_s=out["jaxsph"][p]["wall_s_per_simulated_s_at_most_dt"] / out["pysph"][s]["wall_s_per_simulated_s"])
+        per_simulated_s_steady=out["jaxsph"][p]["wall_s_per_simulated_s_steady"] / out["pysph"][s]["wall_s_per_simulated_s"],
+        overall_per_particle_step=out["jaxsph"][p]["overall_us_per_particle_step"] / out["pysph"][s]["us_per_particle_step"],
+        overall_per_simulated_s=out["jaxsph"][p]["wall_s_per_simulated_s"] / out["pysph"][s]["wall_s_per_simulated_s"])
         for p in keys for s in out["pysph"] if "us_per_particle_step" in out["jaxsph"][p]}
     print(json.dumps(out["ratios"], indent=1))
     tols = "".join(f"_tol{t:g}" for t in args.ppe_tols if t is not None)
