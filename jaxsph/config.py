@@ -140,7 +140,10 @@ class Config:
     column 80 particles deep stalled Jacobi's BiCGSTAB and GMRES at 2e-5 where the V-cycle
     converged in 21 iterations).
     Stabilizers (METHOD.md §6), each switchable: xsph / xsph_eps (free-surface particles only);
-    dynamic_stabilizer / ds_distance (x d0) / ds_kappa / ds_mode: "velocity" keeps the DS
+    dynamic_stabilizer / ds_distance (x d0) / ds_kappa / ds_smooth / ds_mode: ds_smooth in [0, 1]
+    is the width of a C1 onset of the push as a fraction of ds_distance (0, the default: the linear
+    onset kappa (d_DS - r), a kink at r = d_DS that makes a loss of the run kinked in the bed;
+    ``stabilization.onset``); "velocity" keeps the DS
     correction in the particle velocity (Tsuruta et al.; the default); "contact" only moves the
     particles by dt times it and removes the approach velocity of close pairs and the velocity
     into the wall (``stabilization.contact``). In a gradient the velocity mode makes each close
@@ -202,6 +205,7 @@ class Config:
     dynamic_stabilizer: bool = True
     ds_distance: float = 0.9
     ds_kappa: float = 0.2
+    ds_smooth: float = 0.0
     ds_mode: str = "velocity"
     ds_gradient: bool = True
     shifting: bool = True
@@ -231,6 +235,8 @@ class Config:
             raise ValueError(f"Config.ppe_fallback must be None or one of {METHODS}, got {self.ppe_fallback!r}")
         if self.ppe_precond not in PRECONDS:
             raise ValueError(f"Config.ppe_precond must be one of {PRECONDS}, got {self.ppe_precond!r}")
+        if not (np.isfinite(self.ds_smooth) and 0 <= self.ds_smooth <= 1):
+            raise ValueError(f"Config.ds_smooth must be in [0, 1] (a fraction of ds_distance), got {self.ds_smooth!r}")
         if self.ds_mode not in DS_MODES:
             raise ValueError(f"Config.ds_mode must be one of {DS_MODES}, got {self.ds_mode!r}")
         if self.wall_vstar not in WALL_VSTARS:

@@ -223,7 +223,7 @@ def make_step(config: Config):
         if config.dynamic_stabilizer:
             normals = stabilization.wall_normals(s.xi, s.zeta, fluid, config.walls)
             dxi, dzeta = stabilization.dynamic_stabilizer(pr, fluid, config.ds_distance * d0,
-                                                          config.ds_kappa, dt, normals)
+                                                          config.ds_kappa, dt, normals, config.ds_smooth)
             if not config.ds_gradient:  # a given forcing in the gradient (Config.ds_gradient)
                 dxi, dzeta = lax.stop_gradient((dxi, dzeta))
             if config.ds_mode == "velocity":

@@ -21,7 +21,16 @@ def xsph(pr: Pairs, u, v, fluid, eps):
             eps * jnp.sum(wv * (v[pr.idx] - v[:, None]), 1))
 
 
-def dynamic_stabilizer(pr: Pairs, fluid, d_ds, kappa, dt, wall_normal):
+def onset(x, width):
+    """The stabilizer's overlap profile: max(x, 0) for width 0 (a kink at x = 0); for width > 0
+    [length] the C1 ramp x^2 / (2 width) on [0, width], x - width / 2 beyond (so the push starts
+    smoothly and its derivative is continuous). x (...,) [length]."""
+    if width <= 0:
+        return jnp.maximum(x, 0.0)
+    return jnp.where(x <= 0, 0.0, jnp.where(x < width, x * x / (2.0 * width), x - 0.5 * width))
+
+
+def dynamic_stabilizer(pr: Pairs, fluid, d_ds, kappa, dt, wall_normal, smooth=0.0):
     """Dynamic stabilizer (Tsuruta, Khayyer, Gotoh 2013; METHOD.md §6.2, reading (a)).
 
     Fluid pairs closer than d_ds [length] get the relative normal velocity kappa (d_ds - r)/dt
@@ -31,17 +40,20 @@ def dynamic_stabilizer(pr: Pairs, fluid, d_ds, kappa, dt, wall_normal):
     particles) and scaled by n_j . r_ij / r: the wall acts as a smooth plane. Pushing along
     r_ij instead (a wall taken as one more particle) drains the tangential momentum of anything
     sliding over the wall lattice: a thin dam-break front was braked by ~1e3 cm/s^2.
-    Returns the (xi, zeta) rate corrections (N,).
+    smooth: the width of a C1 onset (``onset``) as a fraction of d_ds (0: the linear onset, whose
+    kink at r = d_ds is a kink of the whole run in its inputs). Returns the (xi, zeta) rate
+    corrections (N,).
     """
     nx, nz = wall_normal
     fluid_j = fluid[pr.idx]
     close = pr.mask & fluid_j & (pr.r < d_ds) & fluid[:, None]
-    du = jnp.where(close, 0.5 * kappa * (d_ds - pr.r) / dt, 0.0)
+    overlap = onset(d_ds - pr.r, smooth * d_ds)
+    du = jnp.where(close, 0.5 * kappa * overlap / dt, 0.0)
     ax, az = -jnp.sum(du * pr.dx / pr.r, 1), -jnp.sum(du * pr.dy / pr.r, 1)
     njx, njz = nx[pr.idx], nz[pr.idx]
     sep = -(njx * pr.dx + njz * pr.dy)  # n_j . (r_i - r_j)
     wall = pr.mask & ~fluid_j & fluid[:, None] & (pr.r < d_ds)
-    push = jnp.where(wall, kappa * (d_ds - pr.r) / dt * jnp.maximum(sep, 0.0) / pr.r, 0.0)
+    push = jnp.where(wall, kappa * overlap / dt * jnp.maximum(sep, 0.0) / pr.r, 0.0)
     return ax + jnp.sum(push * njx, 1), az + jnp.sum(push * njz, 1)
 
 

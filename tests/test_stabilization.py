@@ -2,6 +2,7 @@
 
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 from jaxsph import kernels, stabilization
 from jaxsph import operators as op
@@ -104,3 +105,27 @@ def test_bed_roughness_is_validated():
 
     with pytest.raises(ValueError, match="bed_roughness must be >= 0"):
         Config(d0=1.0, box_lower=(0, 0), box_upper=(1, 1), walls=(0, 1, 0), bed_roughness=-1e-3)
+
+
+def test_smooth_onset_is_c1_and_zero_width_is_the_linear_push():
+    """Config.ds_smooth: the push of a fluid pair against its separation r is continuous with a
+    continuous derivative at r = d_DS (the linear onset jumps in slope there) and equals the
+    linear push, less width / 2, beyond the ramp."""
+    d_ds, w = 0.9 * D0, 0.2
+    x = jnp.asarray([-0.3, 0.0, 1e-4, 0.1, 0.17, 0.18, 0.19, 0.5])
+    lin, smooth = stabilization.onset(x, 0.0), stabilization.onset(x, w * d_ds)
+    assert np.array_equal(np.asarray(lin), np.maximum(np.asarray(x), 0.0))
+    assert np.allclose(np.asarray(smooth)[5:], np.asarray(x)[5:] - w * d_ds / 2) and float(smooth[0]) == 0.0
+
+    def push(r, smooth_frac):  # the xi rate on particle 0 of a fluid pair at separation r along x
+        pr = dense_pairs(np.array([0.0, r]), np.array([0.0, 0.0]))
+        zero = (jnp.zeros(2), jnp.zeros(2))
+        return float(stabilization.dynamic_stabilizer(pr, jnp.ones(2, bool), d_ds, 0.2, 1e-3, zero, smooth_frac)[0][0])
+
+    eps = 1e-5
+    slope = lambda r, s: (push(r + eps, s) - push(r - eps, s)) / (2 * eps)
+    # linear onset: slope 0 beyond d_DS, 0.5 kappa / dt just inside it: a kink
+    assert abs(slope(d_ds + 2 * eps, 0.0)) < 1e-6 and slope(d_ds - 2 * eps, 0.0) == pytest.approx(100.0, rel=1e-6)
+    # C1 onset: the slope goes to 0 at d_DS from inside
+    assert abs(slope(d_ds - 2 * eps, w)) < 0.1 and abs(slope(d_ds + 2 * eps, w)) < 1e-6
+    assert push(0.5 * d_ds, w) == pytest.approx(push(0.5 * d_ds, 0.0) * (0.5 - w / 2) / 0.5, rel=1e-9)
