@@ -2,6 +2,8 @@
 
   python benchmarks/inverse.py sill    [--iterations 50]   # (a) sill height and position, dam break
   python benchmarks/inverse.py wave --frozen-ds --max-cond 300 --t-record 0.6   # (a') the same under a wave
+  python benchmarks/inverse.py wave --max-cond 300 --t-record 0.2 --optimizer lbfgs --extra '{"ds_smooth": 0.2}' --extra-tag dss0.2
+                                                           # (a') met: the C1 stabilizer onset
   python benchmarks/inverse.py spline  [--iterations 40]   # (b) spline knots, sloshing tank
   python benchmarks/inverse.py ... --small                 # the suite's smoke size
 

@@ -25,8 +25,11 @@ so fits run with ``shifting=False`` and ``clamp_pressure=False`` (the pressure c
 breaks the finite-difference agreement), keeping the default blended free surface
 (``free_surface_width=0.05``: a flag flip is then no jump of the run); the dynamic stabilizer
 (a pair-distance switch) is also non-smooth, but without it dam-break fronts and coarse flows
-push particles through the bed, so benchmarks/inverse.py keeps it on for the dam break. tests/test_gradients.py measures
-agreement with finite differences in that setting with the stabilizer off.
+push particles through the bed, so benchmarks/inverse.py keeps it on; ``ds_smooth=0.2`` (a C1
+onset of its push) removes its kink at r = d_DS, where L-BFGS fits otherwise stall (the sill
+twin with two downstream gauges: within 2 % at iteration 4 with it, stalled or in a side valley
+without). tests/test_gradients.py measures agreement with finite differences in that setting
+with the stabilizer off.
 """
 from __future__ import annotations
 
