@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import sys
 import time
 from pathlib import Path
@@ -45,12 +46,13 @@ def speed(args) -> dict:
     from jaxsph.driver import _allocate
 
     sc = pysph_compare.scene(args.dx, 1e-3, "auto")
-    nb = _allocate(solver.search_for(sc.config), sc.state, capacity=None)
+    search = solver.search_for(sc.config)
+    nb = _allocate(search, sc.state)
     (state, nb), _ = jax.block_until_ready(solver.simulate_jit(sc.config, sc.params, sc.state, nb, args.warmup))
     if int(state.status):
         raise SystemExit(f"speed: the warm-up run stopped ({int(state.status)}); take fewer --warmup steps")
     # the warmed list with 1.5x the slots, so that no tolerance's chunk overflows
-    nb = _allocate(solver.search_for(sc.config), state, capacity=-(-3 * nb.idx.shape[1] // 2))
+    nb = _allocate(search, state, capacity=-(-3 * nb.idx.shape[1] // 2))
     cases = {}
     for tol in args.tols:
         cfg = dataclasses.replace(sc.config, ppe_tol=tol)
@@ -76,11 +78,6 @@ def speed(args) -> dict:
     return dict(particles=n, dx=args.dx, warmup_steps=args.warmup, steps=args.steps, repeats=args.repeats, rows=rows)
 
 
-def _records(h5):
-    g = io.read_gauges(h5)
-    return {n: (np.asarray(v["t"]), np.asarray(v["depth"])) for n, v in g.items()}
-
-
 def cadam_part(args) -> dict:
     """Gauge scores against the data and the gap from the tightest tolerance's records."""
     work = Path(args.work) / "cadam"
@@ -90,8 +87,9 @@ def cadam_part(args) -> dict:
         extra = {"ppe_tol": tol}
         meta = cadam.run_point("2nd-1st", args.cadam_d0, args.cadam_t, work, extra)
         h5 = work / f"{cadam.tag('2nd-1st', args.cadam_d0, extra)}.h5"
-        per = cadam.gauge_scores(io.read_gauges(h5), data)
-        rec = _records(h5)
+        g = io.read_gauges(h5)
+        per = cadam.gauge_scores(g, data)
+        rec = {n: (np.asarray(v["t"]), np.asarray(v["depth"])) for n, v in g.items()}
         ref = rec if ref is None else ref
         gap = {}
         for name, (t, d) in rec.items():
@@ -166,7 +164,7 @@ def main():
     args = ap.parse_args()
     if args.replot:
         name = "ppe_tolerance" + ("_small" if args.small else "")
-        figure(__import__("json").loads((Path(args.results) / f"{name}.json").read_text()), Path(args.results) / f"{name}.png")
+        figure(json.loads((Path(args.results) / f"{name}.json").read_text()), Path(args.results) / f"{name}.png")
         return
     if args.small:
         args.dx, args.warmup, args.steps, args.repeats = 0.05, 3, 3, 1

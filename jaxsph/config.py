@@ -130,8 +130,9 @@ class Config:
     without a pressure transient: its first step's bulk pressure is 30-60 % high with "zero"; the
     dam-break front at d0 = 2 cm is slower with it, G1 not reached by 1 s against 0.97 s).
     PPE: ppe_solver (krylov.METHODS), ppe_tol (relative residual target), ppe_accept (a larger
-    true residual, or one above ppe_tol where that is looser, stops the run), ppe_maxiter, ppe_fallback (a method that redoes a solve whose
-    true residual exceeds ppe_accept, from where it stopped; None: no second try); ppe_precond:
+    true residual, or one above ppe_tol where that is looser, stops the run), ppe_maxiter,
+    ppe_fallback (a method that redoes a solve whose true residual exceeds that threshold, from
+    where it stopped; None: no second try); ppe_precond:
     "multigrid" (one aggregation V-cycle, ``jaxsph.multigrid``: ~10x fewer iterations, each
     ~3.5x dearer), "jacobi", or "auto" (default: multigrid where ``multigrid.worthwhile``, i.e.
     from 2,000 particles in a box that is not mostly air, and from 10,000 whatever the box;
