@@ -1,6 +1,7 @@
 """Gradients through whole runs: reverse mode against central finite differences (float64).
 
-A sloshing tank (374 particles, 100 steps) over a sinusoidal bed and over a triangular sill;
+A sloshing tank (374 particles, 100 steps) over a sinusoidal bed and over a triangular sill (and,
+over the sine, 50 steps against viscosity, alpha and the initial surface);
 loss = time mean of a gauge depth + half the time mean of another gauge's squared depth. Every
 run is checked to have run all its steps: a run that fails (a particle through a wall: the sine
 bed at 1.2x lost one at step 96-180; a neighbor overflow) freezes, and its loss is then a jump,
@@ -28,7 +29,7 @@ STEPS = 100
 BEDS = {"sinusoidal": bm.Sinusoidal(1.0, 10.0), "sill": bm.TriangularSill(2.0, 5.0, 8.0, 1.0, 1.0)}
 
 
-def _setup(bed):
+def _scene(bed):
     sc = scenes.sloshing(width=10.0, depth=5.0, amplitude=0.5, d0=0.5, bathymetry=bed,
                          gauges=(("a", 2.0), ("b", 7.5)), ppe_tol=1e-12, ppe_maxiter=4000,
                          shifting=False, dynamic_stabilizer=False, clamp_pressure=False)
@@ -38,12 +39,21 @@ def _setup(bed):
     probe = _allocate(search, sc.state)
     nbrs = _allocate(search, sc.state, capacity=-(-3 * probe.max_occupancy // 2),
                      cells=-(-3 * probe.cell_list_capacity // 2))
+    return sc, nbrs
+
+
+def _loss(info):
+    g = info["gauges"]
+    return jnp.mean(g[:, 0]) + 0.5 * jnp.mean(g[:, 1] ** 2)
+
+
+def _setup(bed):
+    sc, nbrs = _scene(bed)
 
     def run(b, checkpoint):
         p = sc.params._replace(bathymetry=b)
         _, info = solver.simulate(sc.config, p, sc.state_for(b), nbrs, STEPS, checkpoint=checkpoint)
-        g = info["gauges"]
-        return jnp.mean(g[:, 0]) + 0.5 * jnp.mean(g[:, 1] ** 2), info
+        return _loss(info), info
 
     return sc, run
 
@@ -101,3 +111,33 @@ def test_gradient_changes_sign_at_the_true_bed(case, report):
         slopes.append(2.0 * float(value - truth) * float(getattr(grad, field)))
     report(f"{name}: d misfit / d {field}: {slopes[0]:.4g} at 0.9x, {slopes[1]:.4g} at 1.1x the true value")
     assert slopes[0] < 0 < slopes[1]
+
+
+def test_gradient_in_viscosity_alpha_and_initial_surface(report):
+    """The same loss over 50 steps against nu, alpha (Params) and the initial surface's amplitude
+    a (y = 5 + a cos(pi x / 10) cm, through ``Scene.state_for(bed, surface)``): reverse mode
+    against central differences at relative steps of 1e-4 (at 1e-6 the differences' round-off was
+    2e-4 of the small nu derivative)."""
+    bed = BEDS["sinusoidal"]
+    sc, nbrs = _scene(bed)
+
+    def run(theta):
+        nu, alpha, a = theta
+        p = sc.params._replace(nu=nu, alpha=alpha)
+        s0 = sc.state_for(bed, lambda x: 5.0 + a * jnp.cos(jnp.pi * x / 10.0))
+        _, info = solver.simulate(sc.config, p, s0, nbrs, 50, checkpoint="sqrt")
+        return _loss(info), info
+
+    forward = jax.jit(run)
+    value, grad = jax.jit(jax.value_and_grad(lambda th: run(th)[0]))(theta := (sc.params.nu, sc.params.alpha, 0.5))
+    ref, info = forward(theta)
+    _ok(info)
+    assert np.isclose(value, ref, rtol=1e-12)
+    for k, name in enumerate(("nu", "alpha", "amplitude")):
+        eps = 1e-4 * abs(float(theta[k]))
+        (lp, ip), (lm, im) = (forward(tuple(t + d if i == k else t for i, t in enumerate(theta))) for d in (eps, -eps))
+        _ok(ip), _ok(im)
+        fd = float(lp - lm) / (2 * eps)
+        rel = abs(float(grad[k]) - fd) / max(abs(fd), 1e-12)
+        report(f"gradient sloshing {name}: reverse mode {float(grad[k]):.8g}, central FD {fd:.8g}, rel. diff {rel:.1e}")
+        assert np.isfinite(float(grad[k])) and float(grad[k]) != 0.0 and rel < 1e-4

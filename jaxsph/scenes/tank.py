@@ -70,6 +70,9 @@ def state_over(xi, zeta, kind, surface_fn, bathymetry, dtype):
     Each fluid particle keeps its fraction zeta / depth of its column, depth = surface(xi) - h(xi),
     so ``state_for(b)`` rebuilds the same particles over another bed b with the physical surface
     unchanged: a differentiable function of b (surface_fn must be jnp-traceable).
+    ``state_for(b, surface)`` puts them under another initial surface y(x) (jnp-traceable), to
+    differentiate with respect to the initial free surface; the columns keep their particle
+    counts, so it should stay within about d0 / 2 of the scene's.
     """
     fluid = kind == FLUID
     depth0 = np.asarray(surface_fn(jnp.asarray(xi))) - np.asarray(bathymetry.h(jnp.asarray(xi)))
@@ -77,8 +80,8 @@ def state_over(xi, zeta, kind, surface_fn, bathymetry, dtype):
     base = initial_state(xi, zeta, kind, dtype)
     xi_j, fluid_j = base.xi, jnp.asarray(fluid)
 
-    def state_for(b):
-        depth = surface_fn(xi_j) - b.h(xi_j)
+    def state_for(b, surface=None):
+        depth = (surface_fn if surface is None else surface)(xi_j) - b.h(xi_j)
         return base._replace(zeta=jnp.where(fluid_j, frac * depth, base.zeta).astype(dtype))
 
     return base, state_for
