@@ -135,10 +135,13 @@ def step_split(scene, steps: int) -> dict:
                 peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
 
 
-def alternate(scenes: dict, steps: int, repeats: int) -> dict:
+def alternate(scenes: dict, steps: int, repeats: int, slots: float = 1.0) -> dict:
     """Times a chunk of ``steps`` steps of each scene (name -> jaxsph Scene), the scenes taken in
-    turn ``repeats`` times in one process (so machine noise hits them alike). Returns name ->
-    dict(ms_per_step (best chunk), us_per_particle_step, compile_and_first_s, ppe_iterations_mean)."""
+    turn ``repeats`` times in one process (so machine noise hits them alike); each from its own
+    state, with a neighbor list of ``slots`` times jax-md's slots per particle (more room, so that
+    a chunk from a moving state does not overflow). Returns name -> dict(ms_per_step (best chunk),
+    us_per_particle_step, compile_and_first_s, ppe_iterations_mean, ppe_residual_max and status
+    (the highest over the first chunk), chunk_s (the timed chunks))."""
     import jax
     import numpy as np
 
@@ -147,11 +150,16 @@ def alternate(scenes: dict, steps: int, repeats: int) -> dict:
 
     cases = {}
     for name, sc in scenes.items():
-        nb = _allocate(solver.search_for(sc.config), sc.state)
+        search = solver.search_for(sc.config)
+        nb = _allocate(search, sc.state)
+        if slots != 1.0:
+            nb = _allocate(search, sc.state, capacity=int(np.ceil(slots * nb.idx.shape[1])))
         t0 = time.perf_counter()
         _, info = jax.block_until_ready(solver.simulate_jit(sc.config, sc.params, sc.state, nb, steps))
         cases[name] = dict(scene=sc, nbrs=nb, first=time.perf_counter() - t0, times=[],
-                           iterations=float(np.mean(np.asarray(info["ppe_iterations"]))))
+                           iterations=float(np.mean(np.asarray(info["ppe_iterations"]))),
+                           residual=float(np.max(np.asarray(info["ppe_residual"]))),
+                           status=int(np.max(np.asarray(info["status"]))))
     for _ in range(repeats):
         for c in cases.values():
             sc = c["scene"]
@@ -160,7 +168,8 @@ def alternate(scenes: dict, steps: int, repeats: int) -> dict:
             c["times"].append(time.perf_counter() - t0)
     return {name: dict(ms_per_step=1e3 * min(c["times"]) / steps,
                        us_per_particle_step=1e6 * min(c["times"]) / steps / c["scene"].state.xi.size,
-                       compile_and_first_s=c["first"], ppe_iterations_mean=c["iterations"])
+                       compile_and_first_s=c["first"], ppe_iterations_mean=c["iterations"],
+                       ppe_residual_max=c["residual"], status=c["status"], chunk_s=c["times"])
             for name, c in cases.items()}
 
 

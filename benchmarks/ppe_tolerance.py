@@ -25,7 +25,6 @@ import argparse
 import dataclasses
 import json
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -34,48 +33,30 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import cadam  # noqa: E402
 import hydrostatic  # noqa: E402
 import pysph_compare  # noqa: E402
-from common import RESULTS, write  # noqa: E402
+from common import RESULTS, alternate, write  # noqa: E402
 from jaxsph import STILL_WATER, io, scenes  # noqa: E402
 
 
 def speed(args) -> dict:
-    """Step cost per tolerance, alternating in one process from one warm state."""
+    """Step cost per tolerance, alternating in one process from one warm state (``common.alternate``)."""
     import jax
 
     from jaxsph import solver
     from jaxsph.driver import _allocate
 
     sc = pysph_compare.scene(args.dx, 1e-3, "auto")
-    search = solver.search_for(sc.config)
-    nb = _allocate(search, sc.state)
-    (state, nb), _ = jax.block_until_ready(solver.simulate_jit(sc.config, sc.params, sc.state, nb, args.warmup))
+    nb = _allocate(solver.search_for(sc.config), sc.state)
+    (state, _), _ = jax.block_until_ready(solver.simulate_jit(sc.config, sc.params, sc.state, nb, args.warmup))
     if int(state.status):
         raise SystemExit(f"speed: the warm-up run stopped ({int(state.status)}); take fewer --warmup steps")
-    # the warmed list with 1.5x the slots, so that no tolerance's chunk overflows
-    nb = _allocate(search, state, capacity=-(-3 * nb.idx.shape[1] // 2))
-    cases = {}
-    for tol in args.tols:
-        cfg = dataclasses.replace(sc.config, ppe_tol=tol)
-        t0 = time.perf_counter()
-        _, info = jax.block_until_ready(solver.simulate_jit(cfg, sc.params, state, nb, args.steps))
-        cases[tol] = dict(config=cfg, first_s=time.perf_counter() - t0, times=[],
-                          ppe_iterations_mean=float(np.mean(np.asarray(info["ppe_iterations"]))),
-                          ppe_residual_max=float(np.max(np.asarray(info["ppe_residual"]))),
-                          status=int(np.max(np.asarray(info["status"]))))
-    for _ in range(args.repeats):
-        for c in cases.values():
-            t0 = time.perf_counter()
-            jax.block_until_ready(solver.simulate_jit(c["config"], sc.params, state, nb, args.steps))
-            c["times"].append(time.perf_counter() - t0)
-    n = int(state.xi.size)
-    rows = []
-    for tol, c in cases.items():
-        best = min(c["times"]) / args.steps
-        rows.append(dict(tol=tol, ms_per_step=1e3 * best, us_per_particle_step=1e6 * best / n,
-                         ppe_iterations_mean=c["ppe_iterations_mean"], ppe_residual_max=c["ppe_residual_max"],
-                         status=c["status"], compile_and_first_s=c["first_s"], chunk_s=c["times"]))
-        print("speed", rows[-1], flush=True)
-    return dict(particles=n, dx=args.dx, warmup_steps=args.warmup, steps=args.steps, repeats=args.repeats, rows=rows)
+    # from the warmed state, 1.5x the slots, so that no tolerance's chunk overflows
+    variants = {tol: sc._replace(config=dataclasses.replace(sc.config, ppe_tol=tol), state=state) for tol in args.tols}
+    timed = alternate(variants, args.steps, args.repeats, slots=1.5)
+    rows = [dict(tol=tol, **r) for tol, r in timed.items()]
+    for row in rows:
+        print("speed", row, flush=True)
+    return dict(particles=int(state.xi.size), dx=args.dx, warmup_steps=args.warmup, steps=args.steps,
+                repeats=args.repeats, rows=rows)
 
 
 def cadam_part(args) -> dict:
