@@ -129,7 +129,8 @@ def test_gradient_in_viscosity_alpha_and_initial_surface(report):
         return _loss(info), info
 
     forward = jax.jit(run)
-    value, grad = jax.jit(jax.value_and_grad(lambda th: run(th)[0]))(theta := (sc.params.nu, sc.params.alpha, 0.5))
+    theta = (sc.params.nu, sc.params.alpha, 0.5)
+    value, grad = jax.jit(jax.value_and_grad(lambda th: run(th)[0]))(theta)
     ref, info = forward(theta)
     _ok(info)
     assert np.isclose(value, ref, rtol=1e-12)
