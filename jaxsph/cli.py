@@ -90,7 +90,46 @@ def parse_assignments(items) -> dict:
     return out
 
 
+# Config fields every scene sets itself (the box, the walls, the gauges): not options of `jaxsph run`
+SCENE_SET = ("d0", "box_lower", "box_upper", "walls", "gauges")
+
+
+def options(builder) -> dict:
+    """{name: default} of what ``jaxsph run`` takes for a scene: its parameters, then every other
+    ``jaxsph.Config`` field (solver options such as ``ppe_tol``), which the builders pass on."""
+    import dataclasses
+
+    from .config import Config
+
+    out = {name: default for name, default, _ in builder.PARAMETERS}
+    for f in dataclasses.fields(Config):
+        if f.name not in SCENE_SET:
+            out.setdefault(f.name, f.default)
+    return out
+
+
+def check_value(key, value, default):
+    """The error naming ``key`` when a KEY=VALUE does not have its default's type, else None (None
+    defaults and None values pass: the builder decides)."""
+    if default is None or value is None:
+        return None
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if isinstance(default, bool):
+        ok, kind = isinstance(value, bool), "true or false"
+    elif isinstance(default, int):
+        ok, kind = isinstance(value, int) and not isinstance(value, bool), "an integer"
+    elif isinstance(default, float):
+        ok, kind = number, "a number"
+    elif isinstance(default, str):
+        ok, kind = isinstance(value, str), "a string"
+    else:
+        ok, kind = False, f"a {type(default).__name__} (Python API only)"
+    return None if ok else f"{key} must be {kind}, got {value!r}"
+
+
 def run_scene(args) -> int:
+    from pathlib import Path
+
     from . import driver, scenes
 
     if args.scene not in scenes.SCENES:
@@ -98,14 +137,28 @@ def run_scene(args) -> int:
         return 2
     builder = scenes.SCENES[args.scene]
     kw = parse_assignments(args.assignments)
-    known = {name for name, _, _ in builder.PARAMETERS}
-    unknown = sorted(set(kw) - known)
+    known = options(builder)
+    unknown = sorted(set(kw) - set(known))
     if unknown:
         print(f"unknown parameter(s) {unknown} for scene {args.scene!r}; see `jaxsph scenes`", file=sys.stderr)
         return 2
+    bad = [m for m in (check_value(k, v, known[k]) for k, v in kw.items()) if m]
+    if bad:
+        print(f"jaxsph run: {'; '.join(bad)}", file=sys.stderr)
+        return 2
+    if args.t_end is not None and not args.t_end > 0:
+        print(f"jaxsph run: --t-end must be > 0 [s], got {args.t_end!r}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    if args.resume and not out.is_file():
+        print(f"jaxsph run: --resume needs an existing output file, {str(out)!r} is not one", file=sys.stderr)
+        return 2
+    if not out.parent.is_dir():
+        print(f"jaxsph run: --out {str(out)!r}: directory {str(out.parent)!r} does not exist", file=sys.stderr)
+        return 2
     try:
         scene = builder(**kw)
-    except ValueError as e:
+    except (ValueError, TypeError) as e:
         print(f"jaxsph run: {e}", file=sys.stderr)
         return 2
     try:
@@ -113,6 +166,9 @@ def run_scene(args) -> int:
     except driver.SimulationError as e:
         print(f"jaxsph run: {e}", file=sys.stderr)
         return 1
+    except ValueError as e:
+        print(f"jaxsph run: {e}", file=sys.stderr)
+        return 2
     print(f"wrote {args.out}")
     return 0
 
@@ -124,6 +180,19 @@ def list_scenes(args) -> int:
         print(f"{name}: {(builder.__doc__ or '').strip().splitlines()[0]}")
         for key, default, text in builder.PARAMETERS:
             print(f"    {key:<20} default {default!r:<12} {text}")
+    import dataclasses
+
+    from .config import Config
+
+    rest = [f"{f.name}={f.default!r}" for f in dataclasses.fields(Config) if f.name not in SCENE_SET]
+    print("solver options, any scene (jaxsph.Config; its docstring describes each), with their defaults:")
+    line = "   "
+    for item in rest:
+        if len(line) + len(item) > 100:
+            print(line)
+            line = "   "
+        line += " " + item
+    print(line)
     return 0
 
 
@@ -145,7 +214,8 @@ def main(argv=None) -> int:
     r.add_argument("--t-end", type=float, default=None, help="end time [s] (default: the scene's)")
     r.add_argument("--resume", action="store_true", help="continue from the last snapshot in --out")
     r.add_argument("--chunk", type=int, default=100, help="steps per compiled chunk")
-    r.add_argument("assignments", nargs="*", metavar="KEY=VALUE", help="scene parameters")
+    r.add_argument("assignments", nargs="*", metavar="KEY=VALUE",
+                   help="scene parameters and solver options (`jaxsph scenes` lists both)")
     sub.add_parser("scenes", help="list scenes and their parameters")
     args, rest = parser.parse_known_args(argv)
     if rest:  # KEY=VALUE items placed after options (argparse leaves them over)

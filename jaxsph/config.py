@@ -295,6 +295,10 @@ def check_params(params: Params):
     """ValueError naming the parameter when a physical parameter is out of range."""
     for name, lo, strict in (("nu", 0.0, False), ("alpha", 0.0, False), ("gravity", 0.0, False),
                              ("rho0", 0.0, True), ("dt", 0.0, True)):
-        v = float(getattr(params, name))
+        raw = getattr(params, name)
+        try:
+            v = float(raw)
+        except (TypeError, ValueError):
+            raise ValueError(f"Params.{name} must be a number, got {raw!r}") from None
         if not np.isfinite(v) or v < lo or (strict and v <= lo):
             raise ValueError(f"Params.{name} must be {'>' if strict else '>='} {lo}, got {v!r}")

@@ -147,6 +147,30 @@ def test_cli_scenes_and_bad_parameter(capsys):
     assert cli.main(["run", "hydrostatic", "--out", "/dev/null", "rsin=60"]) == 2
     assert "rsin = 60" in capsys.readouterr().err
     assert cli.main(["run", "hydrostatic", "--out", "/dev/null", "radius=3"]) == 2
+    assert "solver options" in out and "ppe_tol=1e-08" in out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["rsin=abc"], "rsin must be a number, got 'abc'"),
+    (["xsph=1"], "xsph must be true or false, got 1"),
+    (["reproject=1.5"], "reproject must be an integer, got 1.5"),
+    (["ppe_tol=-1"], "Config.ppe_tol must be > 0, got -1"),  # a solver option reaches the Config
+    (["--t-end", "-1"], "--t-end must be > 0 [s], got -1.0"),
+    (["--resume"], "--resume needs an existing output file"),
+])
+def test_cli_bad_input_is_named_before_any_compilation(argv, message, tmp_path, capsys):
+    from jaxsph import cli
+
+    assert cli.main(["run", "hydrostatic", "--out", str(tmp_path / "x.h5"), *argv]) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_cli_output_directory_must_exist(tmp_path, capsys):
+    from jaxsph import cli
+
+    assert cli.main(["run", "hydrostatic", "--out", str(tmp_path / "no" / "x.h5")]) == 2
+    assert "does not exist" in capsys.readouterr().err
 
 
 def test_unconverged_ppe_stops_the_run(tmp_path):
