@@ -20,10 +20,25 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import RESULTS, run_resumable, write  # noqa: E402
 from jaxsph import io, scenes  # noqa: E402
-from jaxsph.scenes.dambreak import compare_gauge  # noqa: E402
+from jaxsph.scenes.dambreak import CADAM_GAUGES, compare_gauge, ritter_arrival, ritter_depth  # noqa: E402
 
 
 H0 = 0.75  # the CADAM reservoir depth [m] (scenes.cadam_bump's h0): the scale of every nRMSE
+GATE, BUMP_TOE, G = 15.5, 25.5, 9.81  # [m], [m], [m/s^2]
+
+
+def ritter_arrivals(data, threshold=0.02 * H0) -> dict:
+    """At the gauges on the flat bed between the gate and the bump (G4, G10): the time [s] at
+    which Ritter's exact frictionless dry-bed solution (instantaneous gate) first reaches
+    ``threshold`` [m] of depth, and its error against the measured arrival: what any model
+    without bed friction and gate opening gives for the first water."""
+    out = {}
+    for n, x in CADAM_GAUGES:
+        if GATE < x <= BUMP_TOE and n in data:
+            t = ritter_arrival(x - GATE, threshold, G, H0)
+            measured = compare_gauge(data[n]["t"], data[n]["depth"], data[n]["t"], data[n]["depth"], H0)["arrival_data"]
+            out[n] = {"ritter": t, "measured": measured, "error": (t - measured) / measured}
+    return out
 
 
 def gauge_scores(g, data) -> dict:
@@ -75,12 +90,16 @@ def report(args):
         group = [(m, g) for m, g in rows if m["scheme"] == scheme and m["d0"] == d0 and set(m["extra"]) <= {"rounding"}]
         gauge_figure(plt, data, sorted(group, key=lambda mg: rounding_of(mg[0])),
                      out / f"cadam_rounding_{scheme}_d{d0:g}.png", lambda m: f"rounding {rounding_of(m):g} m")
-    path = write("cadam", {"runs": [m for m, _ in rows], "rounding_study": study}, out)
+    ritter = ritter_arrivals(data)
+    path = write("cadam", {"runs": [m for m, _ in rows], "rounding_study": study, "ritter_arrival": ritter}, out)
     for meta, _ in rows:
         print(meta["name"], f"t {meta['t_reached']:.2f} s", f"wall {meta['wall_s']:.0f} s",
               {n: (round(v["nrmse"], 4), round(v["arrival_error"], 3)) for n, v in meta["gauges"].items()})
     for r in study:
         print("rounding", r["scheme"], r["d0"], r["rounding"], {n: round(v, 4) for n, v in r["rms_change"].items()})
+    for n, r in ritter.items():
+        print(f"Ritter (frictionless, instantaneous gate) first water at {n}: {r['ritter']:.2f} s against "
+              f"{r['measured']:.2f} s measured ({r['error']:+.0%})")
     print(path)
 
 
@@ -123,6 +142,9 @@ def gauge_figure(plt, data, runs, path, label):
         for meta, g in runs:
             if n in g:
                 ax.plot(g[n]["t"], g[n]["depth"], lw=1, label=label(meta))
+        if GATE < ref["x"] <= BUMP_TOE:  # flat dry bed from the gate: Ritter's solution until reflections
+            t = np.linspace(0.05, ref["t"].max(), 400)
+            ax.plot(t, ritter_depth(ref["x"] - GATE, t, G, H0), "k--", lw=0.8, label="Ritter (frictionless, instant gate)")
         ax.set_ylabel(f"{n} depth [m]")
         ax.text(0.01, 0.85, f"{n}: x = {ref['x']} m", transform=ax.transAxes)
     axes[0].legend(fontsize=7, loc="upper right")

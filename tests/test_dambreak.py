@@ -6,7 +6,7 @@ import pytest
 
 import jaxsph
 from jaxsph import io, scenes
-from jaxsph.scenes.dambreak import arrival_time, compare_gauge, front_celerity, ritter_arrival
+from jaxsph.scenes.dambreak import arrival_time, compare_gauge, front_celerity, ritter_arrival, ritter_depth
 
 
 T_SILL = 1.0
@@ -93,6 +93,9 @@ def test_ritter_arrival_inverts_ritters_profile():
         t = ritter_arrival(x, depth, g, h0)
         c0 = math.sqrt(g * h0)
         assert math.isclose((2 * c0 - x / t) ** 2 / (9 * g), depth, rel_tol=1e-12)  # Ritter's h(x, t)
+        assert math.isclose(float(ritter_depth(x, t, g, h0)), depth, rel_tol=1e-12)
+    # the three pieces: undisturbed reservoir, the gate depth 4 h0 / 9 at x = 0, dry beyond the tip
+    assert np.allclose(ritter_depth(np.array([-2 * c0, 0.0, 2.5 * c0]), 1.0, g, h0), [h0, 4 * h0 / 9, 0.0])
     with pytest.raises(ValueError, match="depth must be in"):
         ritter_arrival(x, 5.0, g, h0)
 

@@ -163,6 +163,15 @@ def ritter_arrival(distance, depth, g, h0):
     return distance / (2.0 * math.sqrt(g * h0) - 3.0 * math.sqrt(g * depth))
 
 
+def ritter_depth(distance, t, g, h0):
+    """Ritter's frictionless dry-bed dam-break depth [length] at ``distance`` downstream of an
+    instantaneous gate (negative: upstream) and times ``t`` > 0 [s] (arrays broadcast):
+    h0 for x/t <= -c0, (2 c0 - x/t)^2 / (9 g) up to the tip x/t = 2 c0, 0 beyond; c0 = sqrt(g h0)."""
+    c0 = math.sqrt(g * h0)
+    s = np.asarray(distance, float) / np.asarray(t, float)
+    return np.where(s <= -c0, h0, np.clip(2.0 * c0 - s, 0.0, None) ** 2 / (9.0 * g))
+
+
 def arrival_time(t, depth, threshold, base=None):
     """First time [s] the depth rises ``threshold`` above its initial value (``base``); NaN if never."""
     t, depth = np.asarray(t, float), np.asarray(depth, float)
