@@ -50,6 +50,18 @@ def tag(scheme, d0, extra):
     return f"cadam_{scheme}_d{d0:g}" + "".join(f"_{k}{v}" for k, v in sorted(extra.items()))
 
 
+RITTER_WINDOW = 10.0  # [s]: at G4 Ritter's solution holds until the bump's reflected bore and the
+# reservoir's back-wall reflection arrive (~11-13 s; measured G4 follows it to 12 s)
+
+
+def ritter_rms(t, depth, distance=19.5 - GATE, t_max=RITTER_WINDOW) -> float:
+    """RMS / H0 of a depth record (t (n,) [s], depth (n,) [m]) against Ritter's exact frictionless
+    dry-bed depth ``distance`` [m] downstream of the gate (G4 by default) over 0 < t <= t_max."""
+    t, depth = np.asarray(t, float), np.asarray(depth, float)
+    m = (t > 0) & (t <= t_max)
+    return float(np.sqrt(np.mean((depth[m] - ritter_depth(distance, t[m], G, H0)) ** 2)) / H0)
+
+
 def run_point(scheme, d0, t_end, work: Path, extra: dict) -> dict:
     """Runs (or resumes) one CADAM case in ``work``; returns its sidecar metadata."""
     scene = scenes.cadam_bump(d0=d0, scheme=scheme, **extra)
@@ -79,7 +91,7 @@ def report(args):
         meta.update(t_reached=float(d["t"][-1]) if d["t"].size else 0.0, steps=int(d["step"][-1]) if d["step"].size else 0,
                     ppe_iterations_mean=float(d["ppe_iterations"].mean()) if d["step"].size else None,
                     volume_drift=float(d["fluid_volume"][-1] / d["fluid_volume"][0] - 1) if d["step"].size else None,
-                    gauges=gauge_scores(g, data))
+                    gauges=gauge_scores(g, data), g4_ritter_rms=ritter_rms(g["G4"]["t"], g["G4"]["depth"]))
         meta["name"] = side.stem
         meta.setdefault("extra", {})
         rows.append((meta, g))
@@ -90,17 +102,33 @@ def report(args):
         group = [(m, g) for m, g in rows if m["scheme"] == scheme and m["d0"] == d0 and set(m["extra"]) <= {"rounding"}]
         gauge_figure(plt, data, sorted(group, key=lambda mg: rounding_of(mg[0])),
                      out / f"cadam_rounding_{scheme}_d{d0:g}.png", lambda m: f"rounding {rounding_of(m):g} m")
-    ritter = ritter_arrivals(data)
-    path = write("cadam", {"runs": [m for m, _ in rows], "rounding_study": study, "ritter_arrival": ritter}, out)
+    ritter = {"arrival": ritter_arrivals(data), "g4_window_s": RITTER_WINDOW,
+              "g4_data_rms": ritter_rms(data["G4"]["t"], data["G4"]["depth"]),
+              "g4_convergence": ritter_convergence([m for m, _ in base])}
+    path = write("cadam", {"runs": [m for m, _ in rows], "rounding_study": study, "ritter": ritter}, out)
     for meta, _ in rows:
         print(meta["name"], f"t {meta['t_reached']:.2f} s", f"wall {meta['wall_s']:.0f} s",
               {n: (round(v["nrmse"], 4), round(v["arrival_error"], 3)) for n, v in meta["gauges"].items()})
     for r in study:
         print("rounding", r["scheme"], r["d0"], r["rounding"], {n: round(v, 4) for n, v in r["rms_change"].items()})
-    for n, r in ritter.items():
+    print(f"G4 against Ritter, 0-{RITTER_WINDOW:g} s, RMS / H0: measured {ritter['g4_data_rms']:.4f}; runs",
+          {m["name"]: round(m["g4_ritter_rms"], 4) for m, _ in rows}, "orders", ritter["g4_convergence"])
+    for n, r in ritter["arrival"].items():
         print(f"Ritter (frictionless, instantaneous gate) first water at {n}: {r['ritter']:.2f} s against "
               f"{r['measured']:.2f} s measured ({r['error']:+.0%})")
     print(path)
+
+
+def ritter_convergence(runs) -> dict:
+    """{scheme: {"d0": [...], "rms": [...], "order": slope of log RMS against log d0}} of the G4
+    records against Ritter, for the schemes run (fixed dt, defaults) at two or more spacings."""
+    out = {}
+    for scheme in sorted({m["scheme"] for m in runs}):
+        pts = sorted((m["d0"], m["g4_ritter_rms"]) for m in runs if m["scheme"] == scheme and m["t_reached"] >= RITTER_WINDOW)
+        if len(pts) >= 2:
+            d0, rms = map(np.array, zip(*pts))
+            out[scheme] = {"d0": d0.tolist(), "rms": rms.tolist(), "order": float(np.polyfit(np.log(d0), np.log(rms), 1)[0])}
+    return out
 
 
 def rounding_of(meta) -> float:
