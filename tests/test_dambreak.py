@@ -6,7 +6,7 @@ import pytest
 
 import jaxsph
 from jaxsph import io, scenes
-from jaxsph.scenes.dambreak import arrival_time, compare_gauge, front_celerity, ritter_arrival, ritter_depth
+from jaxsph.scenes.dambreak import CADAM_GAUGES, arrival_time, compare_gauge, front_celerity, ritter_arrival, ritter_depth
 
 
 T_SILL = 1.0
@@ -59,18 +59,30 @@ def test_sill_front_reaches_g1_with_the_dambreak_celerity(sill_run, report):
 
 
 def test_cadam_scene_coarse_run(tmp_path, report):
-    sc = scenes.cadam_bump(d0=0.15, output_interval=0.25)
+    """The CADAM flume at d0 = 0.15 m (5 reservoir layers) for 1 s: volume, the pool, and the
+    depth 0.5 and 1 m below the gate against Ritter's exact dry-bed solution over 0-1 s (nothing
+    reflected reaches them by then). Measured 0.060 / 0.074 H0 RMS (2026-12-17); a record that
+    stayed dry would be 0.27 / 0.19 H0 off."""
+    gauges = dict(CADAM_GAUGES, R1=16.0, R2=16.5)
+    sc = scenes.cadam_bump(d0=0.15, output_interval=0.25, gauges=tuple(gauges.items()))
     assert sc.state.xi.size < 2000
     out = tmp_path / "cadam.h5"
-    jaxsph.run(sc, t_end=0.5, out=out, chunk=100, progress=False)
+    jaxsph.run(sc, t_end=1.0, out=out, chunk=100, progress=False)
     d = io.read_diagnostics(out)
     drift = float(np.max(np.abs(d["fluid_volume"] / d["fluid_volume"][0] - 1)))
     g = io.read_gauges(out)
-    assert list(g) == ["G4", "G10", "G13", "G20"]
+    assert list(g) == ["G4", "G10", "G13", "G20", "R1", "R2"]
     pool = g["G20"]["depth"][0]
-    report(f"cadam_bump d0 = 0.15 m, 0.5 s: volume drift {drift:.2e}; G20 (pool) depth {pool:.3f} m")
+    rms = {}
+    for n in ("R1", "R2"):
+        t, depth = g[n]["t"], g[n]["depth"]
+        exact = ritter_depth(gauges[n] - 15.5, t[t > 0], 9.81, 0.75)
+        rms[n] = float(np.sqrt(np.mean((depth[t > 0] - exact) ** 2)) / 0.75)
+    report(f"cadam_bump d0 = 0.15 m, 1 s: volume drift {drift:.2e}; G20 (pool) depth {pool:.3f} m; depth "
+           f"against Ritter 0.5 / 1 m below the gate RMS {rms['R1']:.3f} / {rms['R2']:.3f} H0")
     assert drift < 5e-3
     assert abs(pool - 0.15) < 0.02 and g["G4"]["depth"][0] == 0.0
+    assert rms["R1"] < 0.1 and rms["R2"] < 0.1
 
 
 def test_cadam_data_and_gauge_metrics():
