@@ -6,7 +6,8 @@ import pytest
 
 import jaxsph
 from jaxsph import io, scenes
-from jaxsph.scenes.dambreak import CADAM_GAUGES, arrival_time, compare_gauge, front_celerity, ritter_arrival, ritter_depth
+from jaxsph.scenes.dambreak import (CADAM_GAUGES, arrival_time, compare_gauge, front_celerity, ritter_arrival,
+                                    ritter_depth, ritter_volume_arrival)
 
 
 T_SILL = 1.0
@@ -44,7 +45,8 @@ def test_sill_scene_volume_walls_and_gauges(sill_run, report):
                    "water reaches G1 at 0.97 s against 0.71 s for 2 sqrt(g H0) (+36 %): the coherent front runs at "
                    "about 0.40 of 2 sqrt(g H0), the leading water at 0.73. At d0 = 1 cm the arrival is not "
                    "reproducible: 0.78 / 0.81 s in two runs (a few tip particles ahead at 1.16 x 2 sqrt(g H0)), "
-                   "not by 0.9 s in a third (leading water at 0.65 x): benchmarks/README.md")
+                   "not by 0.9 s in a third (leading water at 0.65 x): benchmarks/README.md. Against Ritter's "
+                   "front resolved to one particle's volume (the next test) the arrival is +6 %")
 def test_sill_front_reaches_g1_with_the_dambreak_celerity(sill_run, report):
     """Arrival of the front at G1 (the G1 depth rising 0.02 H0) against the dry-bed dam-break
     celerity 2 sqrt(g H0) over the 154.5 cm from the gate, within 20 %."""
@@ -55,6 +57,21 @@ def test_sill_front_reaches_g1_with_the_dambreak_celerity(sill_run, report):
     expected = (393.5 - 239.0) / front_celerity(980.0, h0)
     seen = f"at {arrival:.3f} s ({arrival / expected - 1:+.0%})" if math.isfinite(arrival) else f"not by {T_SILL} s"
     report(f"dambreak_sill d0 = 2 cm: front at G1 {seen}; 2 sqrt(g H0) gives {expected:.3f} s")
+    assert abs(arrival / expected - 1) < 0.2
+
+
+def test_sill_front_reaches_g1_with_ritters_front_resolved_to_one_particle(sill_run, report):
+    """The same arrival against Ritter's solution resolved to the model's smallest volume: the
+    time the first d0^2 of its water has passed G1 (0.918 s at d0 = 2 cm; the tip's 0.712 s is
+    the limit d0 -> 0), within 20 %. Ritter's front thinner than one particle holds 22
+    particles' volume spread over 130 cm at 1 s, which a particle model cannot carry."""
+    sc, out = sill_run
+    h0, d0 = 2.0 * round(11.1 / 2.0), 2.0
+    g1 = io.read_gauges(out)["G1"]
+    arrival = arrival_time(g1["t"], g1["depth"], 0.02 * h0)
+    expected = ritter_volume_arrival(393.5 - 239.0, d0 * d0, 980.0, h0)
+    report(f"dambreak_sill d0 = 2 cm: front at G1 at {arrival:.3f} s; Ritter's first d0^2 of water {expected:.3f} s "
+           f"({arrival / expected - 1:+.1%})")
     assert abs(arrival / expected - 1) < 0.2
 
 
@@ -110,6 +127,18 @@ def test_ritter_arrival_inverts_ritters_profile():
     assert np.allclose(ritter_depth(np.array([-2 * c0, 0.0, 2.5 * c0]), 1.0, g, h0), [h0, 4 * h0 / 9, 0.0])
     with pytest.raises(ValueError, match="depth must be in"):
         ritter_arrival(x, 5.0, g, h0)
+
+
+def test_ritter_volume_arrival_is_the_volume_beyond_the_gauge():
+    g, h0, x = 980.0, 12.0, 154.5
+    assert math.isclose(ritter_volume_arrival(x, 0.0, g, h0), x / front_celerity(g, h0))
+    for volume in (1.0, 4.0, 50.0):
+        t = ritter_volume_arrival(x, volume, g, h0)
+        xs = np.linspace(x, 2 * math.sqrt(g * h0) * t, 20001)  # from the gauge to the tip
+        beyond = np.trapezoid(ritter_depth(xs, t, g, h0), xs)
+        assert math.isclose(beyond, volume, rel_tol=1e-6)
+    with pytest.raises(ValueError, match="distance > 0"):
+        ritter_volume_arrival(0.0, 1.0, g, h0)
 
 
 def test_a_level_pool_has_the_same_depth_in_every_column():

@@ -172,6 +172,24 @@ def ritter_depth(distance, t, g, h0):
     return np.where(s <= -c0, h0, np.clip(2.0 * c0 - s, 0.0, None) ** 2 / (9.0 * g))
 
 
+def ritter_volume_arrival(distance, volume, g, h0):
+    """Time [s] at which the first ``volume`` [length^2 per unit width] of Ritter's dry-bed
+    solution has passed ``distance`` > 0 downstream of the gate: the solution's front resolved
+    to a given volume (one particle's, d0^2, for a particle model; volume -> 0 gives the tip,
+    distance / (2 c0)). The water beyond x/t = s holds t (2 c0 - s)^3 / (27 g); solved for t."""
+    c0 = math.sqrt(g * h0)
+    if not (distance > 0 and volume >= 0):
+        raise ValueError(f"need distance > 0 and volume >= 0, got {distance!r}, {volume!r}")
+    lo, hi = distance / (2.0 * c0), distance / (2.0 * c0) + 1.0
+    passed = lambda t: t * (2.0 * c0 - distance / t) ** 3 / (27.0 * g) - volume  # increasing in t > lo
+    while passed(hi) < 0:
+        hi *= 2.0
+    for _ in range(100):  # bisection to round-off
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if passed(mid) < 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
 def arrival_time(t, depth, threshold, base=None):
     """First time [s] the depth rises ``threshold`` above its initial value (``base``); NaN if never."""
     t, depth = np.asarray(t, float), np.asarray(depth, float)
