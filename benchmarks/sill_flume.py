@@ -20,7 +20,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import RESULTS, run_resumable, write  # noqa: E402
 from jaxsph import io, scenes  # noqa: E402
-from jaxsph.scenes.dambreak import arrival_time, ritter_arrival  # noqa: E402
+from jaxsph.scenes.dambreak import arrival_time, ritter_arrival, ritter_volume_arrival  # noqa: E402
 
 H0 = 11.1  # the reservoir depth [cm] (scenes.dambreak_sill's h0)
 GATE, SILL_TOE, CREST = 239.0, 400.0, 445.0  # [cm]
@@ -43,8 +43,9 @@ def gauge_metrics(g, d0) -> dict:
     """Per gauge: the first rise of 0.02 H0 and of d0 / 2 above the initial depth, and for gauges
     before the sill (dry bed from the gate) the time Ritter's solution reaches each depth there
     (``ritter_arrival``; the 0.02 H0 rise is mostly single tip particles, d0 / 2 a film half a
-    particle thick); the level's standard deviation in each of WINDOWS (how much the waves have
-    decayed) and mean, and its mean over the last 5 s covered."""
+    particle thick) and when its first d0^2 of water has passed (``ritter_volume_arrival``); the
+    level's standard deviation in each of WINDOWS (how much the waves have decayed) and mean, and
+    its mean over the last 5 s covered."""
     out = {}
     for n, r in g.items():
         t, level = r["t"], r["level"]
@@ -53,6 +54,9 @@ def gauge_metrics(g, d0) -> dict:
             seen = arrival_time(t, r["depth"], depth)
             ritter = ritter_arrival(r["x"] - GATE, depth, 980.0, H0) if GATE < r["x"] < SILL_TOE else None
             arrivals[key] = dict(depth=depth, t=seen, ritter=ritter, error=(seen / ritter - 1) if ritter else None)
+        if GATE < r["x"] < SILL_TOE:  # the first rise against Ritter's front resolved to one particle (d0^2)
+            first = ritter_volume_arrival(r["x"] - GATE, d0 * d0, 980.0, H0)
+            arrivals["0.02H0"].update(ritter_particle=first, error_particle=arrivals["0.02H0"]["t"] / first - 1)
         inside = {f"{a:g}-{b:g}": level[(t >= a) & (t < b)] for a, b in WINDOWS if t[-1] >= b - 1e-6}
         late = t >= t[-1] - 5.0
         out[n] = dict(x=r["x"], arrival=arrivals, level_std={k: float(v.std()) for k, v in inside.items()},
@@ -183,7 +187,9 @@ def report(args):
               f"volume {m['volume_drift']:+.1e}, {m['diagnosis'][:60]}, beyond the crest {m['beyond_crest']}")
         for n, v in m["gauges"].items():
             arr = ", ".join(f"{k} at {a['t']:.3f} s" + (f" (Ritter {a['ritter']:.3f} s, {a['error']:+.1%})"
-                                                         if a["ritter"] else "") for k, a in v["arrival"].items())
+                                                         if a["ritter"] else "")
+                            + (f" (Ritter's first d0^2 {a['ritter_particle']:.3f} s, {a['error_particle']:+.1%})"
+                               if "ritter_particle" in a else "") for k, a in v["arrival"].items())
             print("  ", n, arr, "std", {k: round(s, 3) for k, s in v["level_std"].items()},
                   f"final {v['final_level']:.2f} cm")
     for c in change:
