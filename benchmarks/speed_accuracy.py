@@ -5,6 +5,9 @@ resolutions, the fixed (paper's) time step and the adaptive one, for two cases:
                against rho g (H - y)
   cadam        the CADAM dam break over the bump, 40 s: RMSE / H0 at G4, G10, G13, G20
                (mean of the four) against the measured records
+  cadam_ritter the same flume's first 10 s: RMSE / H0 of the depth at G4 against Ritter's exact
+               frictionless dry-bed solution (``cadam.ritter_rms``): an exact reference, where the
+               records' error is dominated by what the model leaves out (friction, the gate, 3D)
 
   python benchmarks/speed_accuracy.py run --case hydrostatic [--d0 2.5 1.6667 1] [--dt-modes fixed adaptive]
   python benchmarks/speed_accuracy.py run --case cadam [--d0 0.15 0.1 0.075] [--schemes 2nd-1st]
@@ -40,6 +43,7 @@ POINTS = RESULTS / "speed_accuracy"
 CASES = {  # case: (default resolutions, t_end, error label)
     "hydrostatic": ((2.5, 50 / 30, 1.0), 1.0, "pressure L2 error (relative), R = 6 cm, t = 1 s"),
     "cadam": ((0.15, 0.1, 0.075), 40.0, "gauge RMSE / H0, mean of G4, G10, G13, G20, 40 s"),
+    "cadam_ritter": ((0.15, 0.1, 0.075), cadam.RITTER_WINDOW, "G4 depth RMSE / H0 against Ritter's exact solution, 0-10 s"),
 }
 RSIN = 6.0
 COLOURS = {("2nd-1st", "default"): "C0", ("0th-0th", "default"): "C3",
@@ -60,7 +64,7 @@ def extra_for(case, mode, d0, factor, scheme="2nd-1st", formulation="default") -
     out = formulation_options(formulation, scheme)
     if mode == "fixed":
         return out
-    make = scenes.hydrostatic if case == "hydrostatic" else scenes.cadam_bump
+    make = scenes.hydrostatic if case == "hydrostatic" else scenes.cadam_bump  # cadam, cadam_ritter
     return {**out, "adaptive_dt": True, "dt": factor * make(d0=d0).params.dt}
 
 
@@ -78,12 +82,17 @@ def run_point(case, scheme, d0, mode, args, formulation="default") -> dict:
         h5 = Path(r["h5"])
         point = dict(error=r["l2"], stable=r["stable"], diagnosis=r["diagnosis"], wall_s=r["wall_s_this_session"],
                      compile_s=r["compile_s"], particles=r["particles"], t_reached=r["t_reached"])
-    else:
-        meta = cadam.run_point(scheme, d0, t_end, Path(args.cadam_work), extra)
-        h5 = Path(args.cadam_work) / f"{cadam.tag(scheme, d0, extra)}.h5"
-        per = cadam.gauge_scores(io.read_gauges(h5), scenes.cadam_data())
-        point = dict(error=sum(v["nrmse"] for v in per.values()) / len(per), gauges=per,
-                     stable=meta["diagnosis"] == "ok", diagnosis=meta["diagnosis"], wall_s=meta["wall_s"],
+    else:  # the 40 s validation runs live with cadam.py's; the 10 s ones apart (their wall time is their own)
+        folder = Path(args.cadam_work) if case == "cadam" else work
+        meta = cadam.run_point(scheme, d0, t_end, folder, extra)
+        h5 = folder / f"{cadam.tag(scheme, d0, extra)}.h5"
+        g = io.read_gauges(h5)
+        if case == "cadam":
+            per = cadam.gauge_scores(g, scenes.cadam_data())
+            point = dict(error=sum(v["nrmse"] for v in per.values()) / len(per), gauges=per)
+        else:
+            point = dict(error=cadam.ritter_rms(g["G4"]["t"], g["G4"]["depth"], t_max=t_end))
+        point.update(stable=meta["diagnosis"] == "ok", diagnosis=meta["diagnosis"], wall_s=meta["wall_s"],
                      compile_s=meta.get("compile_s"), particles=meta["particles"])
         point["t_reached"] = float(io.read_snapshot(h5)["t"])
     d = io.read_diagnostics(h5)
