@@ -9,7 +9,8 @@ Two pieces:
   status bits and the gauge records.
 * ``fit(loss, theta0, ...)``: Adam or L-BFGS (optax) on theta, with box bounds by a smooth
   reparametrization theta = lo + (hi - lo) sigmoid(z) (the optimizer never sees an
-  out-of-range bed), returning the loss and parameter history.
+  out-of-range bed), returning the loss and parameter history; ``checkpoint=`` writes each
+  iteration to disk (atomically) and resumes from it, so a killed fit loses nothing.
 * ``grid_search(loss, axes)``: the loss on a grid of a few parameters (forward runs only), to
   start ``fit`` in the right basin where the loss has several minima.
 * ``multistart(loss, axes, ...)``: ``fit`` from each of the grid's lowest local minima
@@ -33,7 +34,9 @@ with the stabilizer off.
 """
 from __future__ import annotations
 
+import os
 import time
+from pathlib import Path
 from typing import Callable, NamedTuple
 
 import jax
@@ -139,17 +142,59 @@ def _check_bounds(theta, bounds):
             raise ValueError(f"theta leaf {i} = {x} lies outside its bounds ({lo}, {hi})")
 
 
+def _save_checkpoint(path: Path, optimizer, z, opt_state, history, thetas, gnorms, k_next, done, wall_s):
+    """Writes the fit's state atomically (a temporary file renamed over ``path``): after a kill the
+    file holds the last completed iteration, never a partial write."""
+    arrays = {f"z{i}": np.asarray(x) for i, x in enumerate(jax.tree.leaves(z))}
+    arrays.update({f"s{i}": np.asarray(x) for i, x in enumerate(jax.tree.leaves(opt_state))})
+    if thetas:
+        arrays.update({f"t{i}": np.stack(x) for i, x in enumerate(zip(*(jax.tree.leaves(t) for t in thetas)))})
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as f:
+        np.savez(f, optimizer=optimizer, history=np.asarray(history, float), gnorms=np.asarray(gnorms, float),
+                 k_next=k_next, done=done, wall_s=wall_s, **arrays)
+    os.replace(tmp, path)
+
+
+def _load_checkpoint(path: Path, optimizer, z, opt_state, theta0):
+    """(z, opt_state, history, thetas, gnorms, k_next, done, wall_s) from ``path``, shaped like
+    the templates z, opt_state, theta0; ValueError naming what does not match."""
+    with np.load(path) as f:
+        if str(f["optimizer"]) != optimizer:
+            raise ValueError(f"checkpoint {str(path)!r} is of a {str(f['optimizer'])!r} fit, not {optimizer!r}")
+
+        def restore(tree, key, what):
+            leaves, treedef = jax.tree.flatten(tree)
+            found = sorted((k for k in f.files if k[0] == key and k[1:].isdigit()), key=lambda k: int(k[1:]))
+            if len(found) != len(leaves) or any(f[k].shape != np.shape(x) for k, x in zip(found, leaves)):
+                raise ValueError(f"checkpoint {str(path)!r}: its {what} do not match this fit's "
+                                 f"({len(found)} arrays against {len(leaves)}, or other shapes)")
+            return treedef, [jnp.asarray(f[k], jnp.asarray(x).dtype) for k, x in zip(found, leaves)]
+
+        zdef, zl = restore(z, "z", "parameters")
+        sdef, sl = restore(opt_state, "s", "optimizer state")
+        history, gnorms = list(f["history"]), list(f["gnorms"])
+        tdef = jax.tree.structure(theta0)
+        stacked = [f[k] for k in sorted((k for k in f.files if k[0] == "t" and k[1:].isdigit()), key=lambda k: int(k[1:]))]
+        thetas = [jax.tree.unflatten(tdef, [a[i] for a in stacked]) for i in range(len(history))]
+        return (jax.tree.unflatten(zdef, zl), jax.tree.unflatten(sdef, sl), history, thetas, gnorms,
+                int(f["k_next"]), bool(f["done"]), float(f["wall_s"]))
+
+
 def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float = 0.05,
         iterations: int = 50, bounds=None, tol: float = 0.0, check: Callable | None = None,
-        progress: bool = False) -> FitResult:
+        progress: bool = False, checkpoint=None) -> FitResult:
     """Minimizes loss(theta) -> (value, aux) from theta0 with optax.
 
     optimizer: "adam" (learning_rate in the unbounded variables z) or "lbfgs" (line search).
     bounds: a pytree like theta0 of None or (lo, hi) per leaf; theta0 must lie strictly inside.
     tol: stop when the loss falls below it. check(theta): raises ValueError for a parameter set
     that is not physical (e.g. a bed crossing the free surface); it is called before each
-    evaluation. Raises FitError (see the module docstring), carrying the iterations done so far
-    in ``FitError.partial``.
+    evaluation. checkpoint: a file (.npz) written after every iteration (parameters, optimizer
+    state, history); if it exists the fit continues from it, so a killed fit resumed with the
+    same arguments ends where an uninterrupted one would (a finished one returns its result).
+    Raises FitError (see the module docstring), carrying the iterations done so far in
+    ``FitError.partial`` (and, with a checkpoint, on disk).
     """
     if optimizer not in ("adam", "lbfgs"):
         raise ValueError(f"optimizer must be 'adam' or 'lbfgs', got {optimizer!r}")
@@ -166,7 +211,13 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
     z = _to_unbounded(jax.tree.map(jnp.asarray, theta0), bounds)
     opt_state = opt.init(z)
     history, thetas, gnorms = [], [], []
-    t0 = time.perf_counter()
+    k_first, done, wall0 = 0, False, 0.0
+    path = Path(checkpoint) if checkpoint is not None else None
+    if path is not None and path.exists():
+        z, opt_state, history, thetas, gnorms, k_first, done, wall0 = _load_checkpoint(path, optimizer, z, opt_state, theta0)
+        if progress:
+            print(f"fit: resumed {path} at iteration {k_first}", flush=True)
+    t0 = time.perf_counter() - wall0
 
     def evaluate(z, k):
         theta = theta_of(z)
@@ -185,8 +236,8 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
             raise FitError(f"iteration {k}: the gradient is not finite at theta = {theta}", k, theta)
         return theta, float(value), g
 
-    k = 0
-    for k in range(iterations + 1):
+    k = k_first - 1
+    for k in range(k_first, iterations + 1) if not done else ():
         try:
             theta, value, g = evaluate(z, k)
         except FitError as e:
@@ -199,11 +250,16 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
         gnorms.append(float(optax.tree.norm(g)))
         if progress:
             print(f"fit {k}: loss {value:.6g}  |grad| {gnorms[-1]:.3g}  theta {thetas[-1]}", flush=True)
-        if k == iterations or value < tol:
+        done = k == iterations or value < tol
+        if not done:
+            updates, opt_state = update(g, opt_state, z, value)
+            z = optax.apply_updates(z, updates)
+        if path is not None:
+            _save_checkpoint(path, optimizer, z, opt_state, history, thetas, gnorms, k + 1, done, time.perf_counter() - t0)
+        if done:
             break
-        updates, opt_state = update(g, opt_state, z, value)
-        z = optax.apply_updates(z, updates)
-    return FitResult(thetas[-1], np.asarray(history), thetas, np.asarray(gnorms), time.perf_counter() - t0, k)
+    return FitResult(thetas[-1], np.asarray(history), thetas, np.asarray(gnorms), time.perf_counter() - t0,
+                     len(history) - 1)
 
 
 def grid_search(loss: Callable, axes: dict, fixed: dict | None = None):
@@ -269,17 +325,32 @@ class MultiStartResult(NamedTuple):
 
 
 def multistart(loss: Callable, axes: dict, *, starts: int = 3, iterations: int = 50, fixed: dict | None = None,
-               **fit_options) -> MultiStartResult:
+               checkpoint=None, **fit_options) -> MultiStartResult:
     """``grid_search`` on ``axes``, then ``fit`` from each of the ``starts`` lowest local minima of
     the grid (``grid_minima``; fewer where the grid has fewer), iterations // (number of starts)
     iterations each, so that all fits together take at most ``iterations``. A start whose fit
     stops with FitError keeps its partial history (or none) and the others go on. fit_options go
-    to ``fit`` (optimizer, bounds, tol, ...). Returns MultiStartResult; raises FitError if every
-    start failed."""
+    to ``fit`` (optimizer, bounds, tol, ...). checkpoint: a path prefix; the grid is kept in
+    ``<prefix>_grid.npz`` and start i's fit in ``<prefix>_start<i>.npz`` (``fit``'s checkpoint),
+    so a killed multistart called again with the same arguments goes on where it stopped.
+    Returns MultiStartResult; raises FitError if every start failed."""
     if starts < 1:
         raise ValueError(f"starts must be >= 1, got {starts!r}")
     t0 = time.perf_counter()
-    _, grid = grid_search(loss, axes, fixed)
+    grid_file = Path(f"{checkpoint}_grid.npz") if checkpoint is not None else None
+    if grid_file is not None and grid_file.exists():
+        with np.load(grid_file) as f:
+            grid = f["grid"]
+        if grid.shape != tuple(len(v) for v in axes.values()):
+            raise ValueError(f"checkpoint {str(grid_file)!r}: its grid {grid.shape} is not that of axes "
+                             f"{tuple(len(v) for v in axes.values())}")
+    else:
+        _, grid = grid_search(loss, axes, fixed)
+        if grid_file is not None:
+            tmp = grid_file.with_name(grid_file.name + ".tmp")
+            with open(tmp, "wb") as f:
+                np.savez(f, grid=grid)
+            os.replace(tmp, grid_file)
     if not np.isfinite(grid).any():
         raise FitError("multistart: every grid point failed (a failed run or a non-finite loss)", 0, None)
     # a grid without a local minimum (a plateau) still starts from its lowest point
@@ -289,9 +360,10 @@ def multistart(loss: Callable, axes: dict, *, starts: int = 3, iterations: int =
         raise ValueError(f"iterations = {iterations} cannot be shared between {len(minima)} starts")
     thetas0 = [_grid_point(axes, ix, fixed) for ix in minima]
     fits = []
-    for theta0 in thetas0:
+    for i, theta0 in enumerate(thetas0):
+        own = None if checkpoint is None else f"{checkpoint}_start{i}.npz"
         try:
-            fits.append(fit(loss, theta0, iterations=each, **fit_options))
+            fits.append(fit(loss, theta0, iterations=each, checkpoint=own, **fit_options))
         except FitError as e:
             fits.append(e)
     done = [f.partial if isinstance(f, FitError) else f for f in fits]

@@ -54,6 +54,41 @@ def test_every_failure_stops_with_a_named_cause():
         inverse.fit(quadratic(jnp.zeros(2)), theta0, optimizer="sgd")
 
 
+@pytest.mark.parametrize("optimizer", ["adam", "lbfgs"])
+def test_a_killed_fit_resumed_from_its_checkpoint_ends_where_an_uninterrupted_one_does(optimizer, tmp_path):
+    """The kill: a KeyboardInterrupt before iteration 4 is evaluated (the checkpoint then holds
+    iterations 0-3, as after a kill -9 between iterations). Resumed, the fit ends on the
+    uninterrupted history bit for bit; a finished fit is returned without evaluating anything."""
+    loss = quadratic(jnp.asarray([0.3, -0.2]))
+    theta0 = {"a": jnp.zeros(2), "b": 0.0}
+    opts = dict(optimizer=optimizer, learning_rate=0.1, iterations=8, bounds={"a": (-1.0, 1.0), "b": None})
+    full = inverse.fit(loss, theta0, **opts)
+    seen = []
+
+    def killed_at_4(theta):
+        seen.append(theta)
+        if len(seen) == 5:
+            raise KeyboardInterrupt
+
+    path = tmp_path / "fit.npz"
+    with pytest.raises(KeyboardInterrupt):
+        inverse.fit(loss, theta0, checkpoint=path, check=killed_at_4, **opts)
+    assert int(np.load(path)["k_next"]) == 4 and np.load(path)["history"].size == 4
+    resumed = inverse.fit(loss, theta0, checkpoint=path, **opts)
+    np.testing.assert_array_equal(resumed.loss, full.loss)
+    np.testing.assert_array_equal(resumed.theta["a"], full.theta["a"])
+    assert resumed.iterations == full.iterations == 8 and len(resumed.thetas) == 9
+
+    def never(theta):
+        raise AssertionError("a finished fit evaluated the loss again")
+
+    again = inverse.fit(loss, theta0, checkpoint=path, check=never, **opts)
+    np.testing.assert_array_equal(again.loss, full.loss)
+    other = "lbfgs" if optimizer == "adam" else "adam"
+    with pytest.raises(ValueError, match=f"is of a '{optimizer}' fit, not '{other}'"):
+        inverse.fit(loss, theta0, checkpoint=path, **dict(opts, optimizer=other))
+
+
 def test_grid_search_finds_the_basin_and_skips_failed_runs():
     def loss(th):  # two minima; the run "fails" where a > 0.9
         a, b = th["a"], th["b"]
@@ -97,6 +132,22 @@ def test_multistart_reaches_the_valley_the_grid_best_misses():
     assert float(res.best.loss[-1]) < float(res.fits[0].loss[-1]) - 0.1
     assert abs(float(res.fits[0].theta["a"]) + 1.0) < 1e-3  # the other start ends in the local valley
     np.testing.assert_array_equal(res.grid, grid)
+
+
+def test_multistart_resumes_from_its_checkpoint(tmp_path):
+    """Called again with the checkpoint of a finished multistart, nothing is evaluated (a loss that
+    would fail everywhere gives the same result); the grid and each start keep their own file."""
+    axes, opts = {"a": np.linspace(-1.9, 1.9, 8), "b": [0.0, 1.0]}, dict(starts=2, iterations=30, optimizer="lbfgs",
+                                                                       bounds={"a": (-2.0, 2.0), "b": (-1.0, 2.0)})
+    prefix = tmp_path / "ms"
+    first = inverse.multistart(_narrow_and_wide, axes, checkpoint=prefix, **opts)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ms_grid.npz", "ms_start0.npz", "ms_start1.npz"]
+    broken = lambda th: (jnp.nan * th["a"], {"status": jnp.int32(st.NAN)})
+    again = inverse.multistart(broken, axes, checkpoint=prefix, **opts)
+    np.testing.assert_array_equal(again.grid, first.grid)
+    np.testing.assert_array_equal(again.best.loss, first.best.loss)
+    with pytest.raises(ValueError, match="is not that of axes"):
+        inverse.multistart(broken, {"a": np.linspace(-1.9, 1.9, 5), "b": [0.0]}, checkpoint=prefix, **opts)
 
 
 def test_multistart_goes_on_past_a_failed_start_and_checks_its_input():
