@@ -182,7 +182,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
             pending[k].append(np.arange(int(s.step) + 1, int(s.step) + chunk + 1)[act] if k == "step"
                               else info[k][act])
         if status:
-            _fail(path, s, params, pending, nbrs, status, failed=s1)
+            _fail(path, s, params, pending, nbrs, status, failed=s1, blame=culprits(config, search, params, s1, status))
         s, nbrs = s1, nb1
         done = float(s.t) >= t_end - 1e-12
         if float(s.t) >= next_out - 1e-9 or done:
@@ -200,7 +200,30 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
     return s
 
 
-def _fail(path, s, params, pending, nbrs, status, failed=None):
+def culprits(config, search, params, state, status, limit=3) -> str:
+    """Which particles of a failed ``state`` set the status bits (non-finite, through a wall,
+    outside the search box): their count and the first ``limit`` with index, physical position
+    and velocity, as a sentence for the diagnosis ("" if none is found)."""
+    xi, zeta, u, v = (np.asarray(a, float) for a in (state.xi, state.zeta, state.u, state.v))
+    fluid = np.asarray(state.kind) == st.FLUID
+    bad = np.zeros(xi.shape, bool)
+    if status & st.NAN:
+        bad |= ~(np.isfinite(xi) & np.isfinite(zeta) & np.isfinite(u) & np.isfinite(v) & np.isfinite(np.asarray(state.p)))
+    if status & st.WALL_PENETRATION:
+        xi_min, xi_max, zeta_min = config.walls
+        bad |= fluid & ((xi < xi_min) | (xi > xi_max) | (zeta < zeta_min))
+    if status & st.OUTSIDE_BOX:
+        bad |= np.asarray(search.outside(xi, zeta))
+    idx = np.nonzero(bad)[0]
+    if not idx.size:
+        return ""
+    y = zeta[idx[:limit]] + np.asarray(params.bathymetry.h(jnp.asarray(xi[idx[:limit]])))
+    each = [f"#{i} at (x, y) = ({xi[i]:.4g}, {yi:.4g}) moving at (u, v) = ({u[i]:.3g}, {v[i]:.3g})"
+            for i, yi in zip(idx[:limit], y)]
+    return f"; {idx.size} particle(s) concerned: " + ", ".join(each) + (", ..." if idx.size > limit else "")
+
+
+def _fail(path, s, params, pending, nbrs, status, failed=None, blame=""):
     """Writes the last good state and the diagnostics up to it, then raises SimulationError."""
     good = int(s.step)
     diag = {k: np.concatenate(v) if v else np.zeros(0) for k, v in pending.items()}
@@ -215,6 +238,6 @@ def _fail(path, s, params, pending, nbrs, status, failed=None):
     where = ""
     if failed is not None:
         where = f" between t = {float(s.t):.6g} s (step {good}, last good state) and t = {float(failed.t):.6g} s"
-    raise SimulationError(f"simulation stopped{where}: {st.describe(status)}"
+    raise SimulationError(f"simulation stopped{where}: {st.describe(status)}{blame}"
                           + (f"; the last good state is the last snapshot in {path}" if path else ""),
                           status, s, path)

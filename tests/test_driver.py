@@ -83,8 +83,23 @@ def test_forced_nan_stops_with_diagnosis(tmp_path):
     with pytest.raises(driver.SimulationError, match="NaN") as err:
         jaxsph.run(scene._replace(state=bad), T_END, out, chunk=CHUNK, progress=False)
     assert err.value.status & st.NAN
+    assert "particle(s) concerned: #" in str(err.value)
     snap = io.read_snapshot(out)  # the last good state is on disk and readable
     assert snap["step"] == 0 and snap["x"].shape == (scene.state.xi.size,)
+
+
+def test_wall_penetration_names_the_particle(tmp_path):
+    """A fluid particle thrown down through the bed in one step: the diagnosis names it, where it
+    went and how fast."""
+    scene = scenes.hydrostatic(**ARGS)
+    fluid = np.nonzero(np.asarray(scene.state.kind) == 0)[0]
+    lowest = fluid[np.argmin(np.asarray(scene.state.zeta)[fluid])]
+    speed = -3 * scene.config.d0 / float(scene.params.dt)  # three spacings in one step
+    bad = scene.state._replace(v=scene.state.v.at[lowest].set(speed))
+    with pytest.raises(driver.SimulationError, match="crossed a wall") as err:
+        jaxsph.run(scene._replace(state=bad), T_END, tmp_path / "wall.h5", chunk=CHUNK, progress=False)
+    assert err.value.status & st.WALL_PENETRATION
+    assert f"#{lowest} at (x, y) = (" in str(err.value)
 
 
 def test_forced_overflow_reallocates_or_stops(tmp_path, monkeypatch):
