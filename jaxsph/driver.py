@@ -153,7 +153,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
     next_out = (math.floor(float(s.t) / every + 1e-9) + 1) * every
     fields = io.DIAGNOSTICS + (("gauges",) if config.gauges else ())
     pending = {k: [] for k in fields}
-    wall0 = time.perf_counter()
+    wall0, t_start = time.perf_counter(), float(s.t)
     reallocations = calls = 0
     while float(s.t) < t_end - 1e-12:
         t_chunk = time.perf_counter()
@@ -193,10 +193,13 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
             while next_out <= float(s.t) + 1e-9:
                 next_out += every
             if progress:
+                wall = time.perf_counter() - wall0
+                rate = (float(s.t) - t_start) / wall if wall > 0 else 0.0  # simulated s per wall s
+                eta = f"  ETA {(t_end - float(s.t)) / rate:.0f} s" if rate > 0 and not done else ""
                 print(f"t = {float(s.t):.4f} s  step {int(s.step)}  "
                       f"PPE {int(info['ppe_iterations'][act][-1]) if act.any() else 0} it  "
                       f"max |v| {float(info['max_speed'][act].max()) if act.any() else 0:.3g}  "
-                      f"wall {time.perf_counter() - wall0:.1f} s", file=sys.stderr, flush=True)
+                      f"wall {wall:.1f} s{eta}", file=sys.stderr, flush=True)
     return s
 
 
