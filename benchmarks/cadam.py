@@ -20,7 +20,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import RESULTS, run_resumable, write  # noqa: E402
 from jaxsph import io, scenes  # noqa: E402
-from jaxsph.scenes.dambreak import CADAM_GAUGES, compare_gauge, ritter_arrival, ritter_depth  # noqa: E402
+from jaxsph.scenes.dambreak import CADAM_GAUGES, arrival_time, compare_gauge, ritter_arrival, ritter_depth  # noqa: E402
 
 
 H0 = 0.75  # the CADAM reservoir depth [m] (scenes.cadam_bump's h0): the scale of every nRMSE
@@ -36,7 +36,7 @@ def ritter_arrivals(data, threshold=0.02 * H0) -> dict:
     for n, x in CADAM_GAUGES:
         if GATE < x <= BUMP_TOE and n in data:
             t = ritter_arrival(x - GATE, threshold, G, H0)
-            measured = compare_gauge(data[n]["t"], data[n]["depth"], data[n]["t"], data[n]["depth"], H0)["arrival_data"]
+            measured = arrival_time(data[n]["t"], data[n]["depth"], threshold)
             out[n] = {"ritter": t, "measured": measured, "error": (t - measured) / measured}
     return out
 
@@ -56,8 +56,13 @@ RITTER_WINDOW = 10.0  # [s]: at G4 Ritter's solution holds until the bump's refl
 
 def ritter_rms(t, depth, distance=19.5 - GATE, t_max=RITTER_WINDOW) -> float:
     """RMS / H0 of a depth record (t (n,) [s], depth (n,) [m]) against Ritter's exact frictionless
-    dry-bed depth ``distance`` [m] downstream of the gate (G4 by default) over 0 < t <= t_max."""
+    dry-bed depth ``distance`` [m] downstream of the gate (G4 by default) over 0 < t <= t_max
+    (at most RITTER_WINDOW, where it holds); NaN for a record that stops before t_max (a run that
+    failed: fewer, earlier samples would score better)."""
     t, depth = np.asarray(t, float), np.asarray(depth, float)
+    t_max = min(t_max, RITTER_WINDOW)
+    if t.size == 0 or t[-1] < t_max - 1e-9:
+        return float("nan")
     m = (t > 0) & (t <= t_max)
     return float(np.sqrt(np.mean((depth[m] - ritter_depth(distance, t[m], G, H0)) ** 2)) / H0)
 
@@ -171,7 +176,7 @@ def gauge_figure(plt, data, runs, path, label):
             if n in g:
                 ax.plot(g[n]["t"], g[n]["depth"], lw=1, label=label(meta))
         if GATE < ref["x"] <= BUMP_TOE:  # flat dry bed from the gate: Ritter's solution until reflections
-            t = np.linspace(0.05, ref["t"].max(), 400)
+            t = np.linspace(0.05, RITTER_WINDOW, 200)
             ax.plot(t, ritter_depth(ref["x"] - GATE, t, G, H0), "k--", lw=0.8, label="Ritter (frictionless, instant gate)")
         ax.set_ylabel(f"{n} depth [m]")
         ax.text(0.01, 0.85, f"{n}: x = {ref['x']} m", transform=ax.transAxes)

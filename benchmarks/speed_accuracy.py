@@ -11,6 +11,7 @@ resolutions, the fixed (paper's) time step and the adaptive one, for two cases:
 
   python benchmarks/speed_accuracy.py run --case hydrostatic [--d0 2.5 1.6667 1] [--dt-modes fixed adaptive]
   python benchmarks/speed_accuracy.py run --case cadam [--d0 0.15 0.1 0.075] [--schemes 2nd-1st]
+  python benchmarks/speed_accuracy.py run --case cadam_ritter     # 10 s runs of their own
   python benchmarks/speed_accuracy.py run --case hydrostatic --formulations still_water   # jaxsph.STILL_WATER
   python benchmarks/speed_accuracy.py chart      # speed_accuracy.json + speed_accuracy_<case>.png
 
@@ -21,8 +22,9 @@ limits) with its upper bound ``--adaptive-factor`` (default 4) times the fixed s
 cannot take). Every point
 is resumable (HDF5 in --work) and writes its JSON under results/speed_accuracy/ as soon as it
 ends, so several processes may share the grid (give them disjoint --d0/--schemes lists). The
-CADAM points share their work folder with benchmarks/cadam.py, so the fixed-dt ones are the
-validation runs themselves.
+"cadam" points share their work folder with benchmarks/cadam.py, so the fixed-dt ones are the
+validation runs themselves; the "cadam_ritter" runs (10 s) live in --work. A run that stopped has
+no Ritter error (NaN): the chart draws it open, above the others.
 """
 from __future__ import annotations
 
@@ -91,7 +93,7 @@ def run_point(case, scheme, d0, mode, args, formulation="default") -> dict:
             per = cadam.gauge_scores(g, scenes.cadam_data())
             point = dict(error=sum(v["nrmse"] for v in per.values()) / len(per), gauges=per)
         else:
-            point = dict(error=cadam.ritter_rms(g["G4"]["t"], g["G4"]["depth"], t_max=t_end))
+            point = dict(error=cadam.ritter_rms(g["G4"]["t"], g["G4"]["depth"], t_max=t_end))  # NaN if stopped
         point.update(stable=meta["diagnosis"] == "ok", diagnosis=meta["diagnosis"], wall_s=meta["wall_s"],
                      compile_s=meta.get("compile_s"), particles=meta["particles"])
         point["t_reached"] = float(io.read_snapshot(h5)["t"])
@@ -134,18 +136,22 @@ def chart(args):
 
     summary = {}
     for case, (_, _, label) in CASES.items():
-        points = [json.loads(p.read_text()) for p in sorted(POINTS.glob(f"{case}_*.json"))]
+        points = [p for p in (json.loads(f.read_text()) for f in sorted(POINTS.glob(f"{case}_*.json")))
+                  if p["case"] == case]  # "cadam_*" also matches the cadam_ritter points
         if not points:
             continue
+        finite = [p["error"] for p in points if math.isfinite(p["error"])]
+        ceiling = 1.5 * max(finite) if finite else 1.0  # where a run with no error (it stopped) is drawn
         best = front(points)
         fig, ax = plt.subplots(figsize=(8.4, 4.4))
         for p in points:
             p.setdefault("formulation", "default")  # points run before formulations existed
             colour = COLOURS[p["scheme"], p["formulation"]]
             marker = "o" if p["dt_mode"] == "fixed" else "s"
-            ax.plot(p["wall_s"], p["error"], marker, color=colour, mfc=colour if p["stable"] else "none", ms=7)
-            ax.annotate(f"{p['d0']:.3g}" + ("" if p["stable"] else " (stopped)"), (p["wall_s"], p["error"]),
-                        textcoords="offset points", xytext=(5, 3), fontsize=7)
+            err = p["error"] if math.isfinite(p["error"]) else ceiling
+            ax.plot(p["wall_s"], err, marker, color=colour, mfc=colour if p["stable"] else "none", ms=7)
+            ax.annotate(f"{p['d0']:.3g}" + ("" if p["stable"] else f" (stopped at {p['t_reached']:.3g} s)"),
+                        (p["wall_s"], err), textcoords="offset points", xytext=(5, 3), fontsize=7)
         f = sorted(best, key=lambda p: p["wall_s"])
         ax.plot([p["wall_s"] for p in f], [p["error"] for p in f], "k:", lw=1, label="front")
         for (scheme, formulation), colour in COLOURS.items():

@@ -90,8 +90,9 @@ def parse_assignments(items) -> dict:
     return out
 
 
-# Config fields every scene sets itself (the box, the walls, the gauges): not options of `jaxsph run`
-SCENE_SET = ("d0", "box_lower", "box_upper", "walls", "gauges")
+# Config fields every scene sets itself (the box, the walls, the gauges, the transformation from its
+# bed; hydrostatic takes `transform` as its own parameter): not options of `jaxsph run`
+SCENE_SET = ("d0", "box_lower", "box_upper", "walls", "gauges", "transform")
 
 
 def options(builder) -> dict:
@@ -146,8 +147,11 @@ def run_scene(args) -> int:
     if bad:
         print(f"jaxsph run: {'; '.join(bad)}", file=sys.stderr)
         return 2
-    if args.t_end is not None and not args.t_end > 0:
-        print(f"jaxsph run: --t-end must be > 0 [s], got {args.t_end!r}", file=sys.stderr)
+    if args.t_end is not None and not 0 < args.t_end < float("inf"):
+        print(f"jaxsph run: --t-end must be a finite time > 0 [s], got {args.t_end!r}", file=sys.stderr)
+        return 2
+    if args.chunk < 1:
+        print(f"jaxsph run: --chunk must be >= 1 (steps per compiled chunk), got {args.chunk!r}", file=sys.stderr)
         return 2
     out = Path(args.out)
     if args.resume and not out.is_file():
@@ -166,9 +170,6 @@ def run_scene(args) -> int:
     except driver.SimulationError as e:
         print(f"jaxsph run: {e}", file=sys.stderr)
         return 1
-    except ValueError as e:
-        print(f"jaxsph run: {e}", file=sys.stderr)
-        return 2
     print(f"wrote {args.out}")
     return 0
 

@@ -12,6 +12,7 @@ import dataclasses
 import json
 from typing import NamedTuple
 
+import jax
 import numpy as np
 
 from .bathymetry import Bathymetry
@@ -299,6 +300,8 @@ def check_params(params: Params):
         try:
             v = float(raw)
         except (TypeError, ValueError):
+            if isinstance(raw, jax.core.Tracer):  # a scene built under jit / grad: JAX's own error says more
+                raise
             raise ValueError(f"Params.{name} must be a number, got {raw!r}") from None
         if not np.isfinite(v) or v < lo or (strict and v <= lo):
             raise ValueError(f"Params.{name} must be {'>' if strict else '>='} {lo}, got {v!r}")

@@ -19,6 +19,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax_md.partition import PartitionErrorCode as PEC
 
+from . import coordinates as co
 from . import io
 from . import state as st
 from .solver import search_for, simulate_jit
@@ -182,7 +183,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
             pending[k].append(np.arange(int(s.step) + 1, int(s.step) + chunk + 1)[act] if k == "step"
                               else info[k][act])
         if status:
-            _fail(path, s, params, pending, nbrs, status, failed=s1, blame=culprits(config, search, params, s1, status))
+            _fail(path, s, params, pending, nbrs, status, failed=s1, blame=_culprits(config, search, params, s1, status))
         s, nbrs = s1, nb1
         done = float(s.t) >= t_end - 1e-12
         if float(s.t) >= next_out - 1e-9 or done:
@@ -203,7 +204,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
     return s
 
 
-def culprits(config, search, params, state, status, limit=3) -> str:
+def _culprits(config, search, params, state, status, limit=3) -> str:
     """Which particles of a failed ``state`` set the status bits (non-finite, through a wall,
     outside the search box): their count and the first ``limit`` with index, physical position
     and velocity, as a sentence for the diagnosis ("" if none is found)."""
@@ -220,9 +221,10 @@ def culprits(config, search, params, state, status, limit=3) -> str:
     idx = np.nonzero(bad)[0]
     if not idx.size:
         return ""
-    y = zeta[idx[:limit]] + np.asarray(params.bathymetry.h(jnp.asarray(xi[idx[:limit]])))
-    each = [f"#{i} at (x, y) = ({xi[i]:.4g}, {yi:.4g}) moving at (u, v) = ({u[i]:.3g}, {v[i]:.3g})"
-            for i, yi in zip(idx[:limit], y)]
+    first = idx[:limit]
+    x, y = (np.asarray(a) for a in co.to_physical(jnp.asarray(xi[first]), jnp.asarray(zeta[first]), params.bathymetry))
+    each = [f"#{i} at (x, y) = ({xa:.4g}, {ya:.4g}) moving at (u, v) = ({u[i]:.3g}, {v[i]:.3g})"
+            for i, xa, ya in zip(first, x, y)]
     return f"; {idx.size} particle(s) concerned: " + ", ".join(each) + (", ..." if idx.size > limit else "")
 
 

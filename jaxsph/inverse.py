@@ -34,6 +34,7 @@ with the stabilizer off.
 """
 from __future__ import annotations
 
+import json
 import os
 import time
 from pathlib import Path
@@ -142,7 +143,13 @@ def _check_bounds(theta, bounds):
             raise ValueError(f"theta leaf {i} = {x} lies outside its bounds ({lo}, {hi})")
 
 
-def _save_checkpoint(path: Path, optimizer, z, opt_state, history, thetas, gnorms, k_next, done, wall_s):
+def _fingerprint(**args) -> str:
+    """The arguments a checkpoint belongs to, as text (arrays by their values): a resume with other
+    arguments is refused rather than silently continued."""
+    return json.dumps({k: jax.tree.map(lambda x: np.asarray(x).tolist(), v) for k, v in args.items()}, sort_keys=True)
+
+
+def _save_checkpoint(path: Path, fingerprint, z, opt_state, history, thetas, gnorms, k_next, done, wall_s):
     """Writes the fit's state atomically (a temporary file renamed over ``path``): after a kill the
     file holds the last completed iteration, never a partial write."""
     arrays = {f"z{i}": np.asarray(x) for i, x in enumerate(jax.tree.leaves(z))}
@@ -151,17 +158,20 @@ def _save_checkpoint(path: Path, optimizer, z, opt_state, history, thetas, gnorm
         arrays.update({f"t{i}": np.stack(x) for i, x in enumerate(zip(*(jax.tree.leaves(t) for t in thetas)))})
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "wb") as f:
-        np.savez(f, optimizer=optimizer, history=np.asarray(history, float), gnorms=np.asarray(gnorms, float),
+        np.savez(f, fingerprint=fingerprint, history=np.asarray(history, float), gnorms=np.asarray(gnorms, float),
                  k_next=k_next, done=done, wall_s=wall_s, **arrays)
     os.replace(tmp, path)
 
 
-def _load_checkpoint(path: Path, optimizer, z, opt_state, theta0):
+def _load_checkpoint(path: Path, fingerprint, z, opt_state, theta0):
     """(z, opt_state, history, thetas, gnorms, k_next, done, wall_s) from ``path``, shaped like
     the templates z, opt_state, theta0; ValueError naming what does not match."""
     with np.load(path) as f:
-        if str(f["optimizer"]) != optimizer:
-            raise ValueError(f"checkpoint {str(path)!r} is of a {str(f['optimizer'])!r} fit, not {optimizer!r}")
+        if "fingerprint" not in f.files or str(f["fingerprint"]) != fingerprint:
+            theirs = json.loads(str(f["fingerprint"])) if "fingerprint" in f.files else {}
+            differ = sorted(k for k, v in json.loads(fingerprint).items() if theirs.get(k) != v)
+            raise ValueError(f"checkpoint {str(path)!r} belongs to a fit with other {', '.join(differ) or 'arguments'}; "
+                             "remove it or give another file to start afresh")
 
         def restore(tree, key, what):
             leaves, treedef = jax.tree.flatten(tree)
@@ -192,7 +202,9 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
     that is not physical (e.g. a bed crossing the free surface); it is called before each
     evaluation. checkpoint: a file (.npz) written after every iteration (parameters, optimizer
     state, history); if it exists the fit continues from it, so a killed fit resumed with the
-    same arguments ends where an uninterrupted one would (a finished one returns its result).
+    same arguments ends where an uninterrupted one would (a finished one returns its result);
+    other arguments (optimizer, learning_rate, iterations, tol, bounds, theta0) are refused
+    (ValueError). The loss itself is not recorded: a changed loss needs a new file.
     Raises FitError (see the module docstring), carrying the iterations done so far in
     ``FitError.partial`` (and, with a checkpoint, on disk).
     """
@@ -213,8 +225,11 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
     history, thetas, gnorms = [], [], []
     k_first, done, wall0 = 0, False, 0.0
     path = Path(checkpoint) if checkpoint is not None else None
+    fingerprint = _fingerprint(optimizer=optimizer, learning_rate=learning_rate, iterations=iterations, tol=tol,
+                               bounds=repr(bounds), theta0=theta0)
     if path is not None and path.exists():
-        z, opt_state, history, thetas, gnorms, k_first, done, wall0 = _load_checkpoint(path, optimizer, z, opt_state, theta0)
+        z, opt_state, history, thetas, gnorms, k_first, done, wall0 = _load_checkpoint(path, fingerprint, z, opt_state,
+                                                                                       theta0)
         if progress:
             print(f"fit: resumed {path} at iteration {k_first}", flush=True)
     t0 = time.perf_counter() - wall0
@@ -255,7 +270,8 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
             updates, opt_state = update(g, opt_state, z, value)
             z = optax.apply_updates(z, updates)
         if path is not None:
-            _save_checkpoint(path, optimizer, z, opt_state, history, thetas, gnorms, k + 1, done, time.perf_counter() - t0)
+            _save_checkpoint(path, fingerprint, z, opt_state, history, thetas, gnorms, k + 1, done,
+                             time.perf_counter() - t0)
         if done:
             break
     return FitResult(thetas[-1], np.asarray(history), thetas, np.asarray(gnorms), time.perf_counter() - t0,
@@ -332,24 +348,26 @@ def multistart(loss: Callable, axes: dict, *, starts: int = 3, iterations: int =
     stops with FitError keeps its partial history (or none) and the others go on. fit_options go
     to ``fit`` (optimizer, bounds, tol, ...). checkpoint: a path prefix; the grid is kept in
     ``<prefix>_grid.npz`` and start i's fit in ``<prefix>_start<i>.npz`` (``fit``'s checkpoint),
-    so a killed multistart called again with the same arguments goes on where it stopped.
+    so a killed multistart called again with the same arguments goes on where it stopped (other
+    axes, fixed parameters or fit arguments are refused).
     Returns MultiStartResult; raises FitError if every start failed."""
     if starts < 1:
         raise ValueError(f"starts must be >= 1, got {starts!r}")
     t0 = time.perf_counter()
     grid_file = Path(f"{checkpoint}_grid.npz") if checkpoint is not None else None
+    fingerprint = _fingerprint(axes={k: np.asarray(v, float) for k, v in axes.items()}, fixed=fixed or {})
     if grid_file is not None and grid_file.exists():
         with np.load(grid_file) as f:
+            if str(f["fingerprint"]) != fingerprint:
+                raise ValueError(f"checkpoint {str(grid_file)!r} belongs to other axes or fixed parameters; "
+                                 "remove it or give another prefix to start afresh")
             grid = f["grid"]
-        if grid.shape != tuple(len(v) for v in axes.values()):
-            raise ValueError(f"checkpoint {str(grid_file)!r}: its grid {grid.shape} is not that of axes "
-                             f"{tuple(len(v) for v in axes.values())}")
     else:
         _, grid = grid_search(loss, axes, fixed)
         if grid_file is not None:
             tmp = grid_file.with_name(grid_file.name + ".tmp")
             with open(tmp, "wb") as f:
-                np.savez(f, grid=grid)
+                np.savez(f, grid=grid, fingerprint=fingerprint)
             os.replace(tmp, grid_file)
     if not np.isfinite(grid).any():
         raise FitError("multistart: every grid point failed (a failed run or a non-finite loss)", 0, None)

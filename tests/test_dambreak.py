@@ -135,7 +135,8 @@ def test_ritter_volume_arrival_is_the_volume_beyond_the_gauge():
     for volume in (1.0, 4.0, 50.0):
         t = ritter_volume_arrival(x, volume, g, h0)
         xs = np.linspace(x, 2 * math.sqrt(g * h0) * t, 20001)  # from the gauge to the tip
-        beyond = np.trapezoid(ritter_depth(xs, t, g, h0), xs)
+        h = ritter_depth(xs, t, g, h0)
+        beyond = float(np.sum(0.5 * (h[1:] + h[:-1]) * np.diff(xs)))  # trapezoid rule
         assert math.isclose(beyond, volume, rel_tol=1e-6)
     with pytest.raises(ValueError, match="distance > 0"):
         ritter_volume_arrival(0.0, 1.0, g, h0)

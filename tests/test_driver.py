@@ -159,10 +159,11 @@ def test_cli_scenes_and_bad_parameter(capsys):
     assert cli.main(["scenes"]) == 0
     out = capsys.readouterr().out
     assert "hydrostatic" in out and "rsin" in out and "[cm]" in out
+    assert "solver options" in out and "ppe_tol=1e-08" in out
     assert cli.main(["run", "hydrostatic", "--out", "/dev/null", "rsin=60"]) == 2
     assert "rsin = 60" in capsys.readouterr().err
     assert cli.main(["run", "hydrostatic", "--out", "/dev/null", "radius=3"]) == 2
-    assert "solver options" in out and "ppe_tol=1e-08" in out
+    assert "unknown parameter(s) ['radius']" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -170,7 +171,8 @@ def test_cli_scenes_and_bad_parameter(capsys):
     (["xsph=1"], "xsph must be true or false, got 1"),
     (["reproject=1.5"], "reproject must be an integer, got 1.5"),
     (["ppe_tol=-1"], "Config.ppe_tol must be > 0, got -1"),  # a solver option reaches the Config
-    (["--t-end", "-1"], "--t-end must be > 0 [s], got -1.0"),
+    (["--t-end", "-1"], "--t-end must be a finite time > 0 [s], got -1.0"),
+    (["--chunk", "0"], "--chunk must be >= 1"),
     (["--resume"], "--resume needs an existing output file"),
 ])
 def test_cli_bad_input_is_named_before_any_compilation(argv, message, tmp_path, capsys):
@@ -179,6 +181,20 @@ def test_cli_bad_input_is_named_before_any_compilation(argv, message, tmp_path, 
     assert cli.main(["run", "hydrostatic", "--out", str(tmp_path / "x.h5"), *argv]) == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "x.h5").exists()
+
+
+def test_every_listed_option_reaches_every_scene():
+    """`jaxsph scenes` lists the Config fields as options of any scene: each builder takes all of
+    them at their defaults together (none collides with a keyword the builder sets itself)."""
+    from jaxsph import cli
+
+    coarse = {"hydrostatic": 5.0, "sloshing": 2.0, "dambreak_sill": 2.0, "cadam_bump": 0.15, "column_collapse": 0.005715}
+    for name, builder in scenes.SCENES.items():
+        own = {k for k, _, _ in builder.PARAMETERS}
+        extra = {k: v for k, v in cli.options(builder).items() if k not in own}
+        assert "ppe_tol" in extra and "transform" not in extra
+        sc = builder(d0=coarse[name], **extra)
+        assert sc.config.ppe_tol == extra["ppe_tol"]
 
 
 def test_cli_output_directory_must_exist(tmp_path, capsys):

@@ -74,7 +74,9 @@ def test_a_killed_fit_resumed_from_its_checkpoint_ends_where_an_uninterrupted_on
     with pytest.raises(KeyboardInterrupt):
         inverse.fit(loss, theta0, checkpoint=path, check=killed_at_4, **opts)
     assert int(np.load(path)["k_next"]) == 4 and np.load(path)["history"].size == 4
-    resumed = inverse.fit(loss, theta0, checkpoint=path, **opts)
+    evaluated = []
+    resumed = inverse.fit(loss, theta0, checkpoint=path, check=evaluated.append, **opts)
+    assert len(evaluated) == 5  # iterations 4-8 only: it went on from the checkpoint
     np.testing.assert_array_equal(resumed.loss, full.loss)
     np.testing.assert_array_equal(resumed.theta["a"], full.theta["a"])
     assert resumed.iterations == full.iterations == 8 and len(resumed.thetas) == 9
@@ -85,8 +87,10 @@ def test_a_killed_fit_resumed_from_its_checkpoint_ends_where_an_uninterrupted_on
     again = inverse.fit(loss, theta0, checkpoint=path, check=never, **opts)
     np.testing.assert_array_equal(again.loss, full.loss)
     other = "lbfgs" if optimizer == "adam" else "adam"
-    with pytest.raises(ValueError, match=f"is of a '{optimizer}' fit, not '{other}'"):
+    with pytest.raises(ValueError, match="belongs to a fit with other optimizer"):
         inverse.fit(loss, theta0, checkpoint=path, **dict(opts, optimizer=other))
+    with pytest.raises(ValueError, match="other iterations, theta0"):
+        inverse.fit(loss, {"a": jnp.ones(2) * 0.1, "b": 0.0}, checkpoint=path, **dict(opts, iterations=9))
 
 
 def test_grid_search_finds_the_basin_and_skips_failed_runs():
@@ -146,8 +150,10 @@ def test_multistart_resumes_from_its_checkpoint(tmp_path):
     again = inverse.multistart(broken, axes, checkpoint=prefix, **opts)
     np.testing.assert_array_equal(again.grid, first.grid)
     np.testing.assert_array_equal(again.best.loss, first.best.loss)
-    with pytest.raises(ValueError, match="is not that of axes"):
-        inverse.multistart(broken, {"a": np.linspace(-1.9, 1.9, 5), "b": [0.0]}, checkpoint=prefix, **opts)
+    with pytest.raises(ValueError, match="belongs to other axes"):  # same shape, other values
+        inverse.multistart(broken, {"a": np.linspace(-1.8, 1.8, 8), "b": [0.0, 1.0]}, checkpoint=prefix, **opts)
+    with pytest.raises(ValueError, match="other iterations"):  # each start's share of another budget
+        inverse.multistart(broken, axes, checkpoint=prefix, **dict(opts, iterations=20))
 
 
 def test_multistart_goes_on_past_a_failed_start_and_checks_its_input():
