@@ -297,6 +297,8 @@ def check_params(params: Params):
     for name, lo, strict in (("nu", 0.0, False), ("alpha", 0.0, False), ("gravity", 0.0, False),
                              ("rho0", 0.0, True), ("dt", 0.0, True)):
         raw = getattr(params, name)
+        if isinstance(raw, (bool, np.bool_)):
+            raise ValueError(f"Params.{name} must be a number, got {raw!r}")
         try:
             v = float(raw)
         except (TypeError, ValueError):
