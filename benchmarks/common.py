@@ -196,7 +196,11 @@ def run_resumable(scene, name: str, t_end: float, work: Path, chunk: int = 200, 
         info["diagnosis"] = "ok"
     except jaxsph.SimulationError as e:
         info["diagnosis"] = str(e)
-    info["wall_s"] += time.perf_counter() - t0
-    info["compile_s"] = compile_estimate(timings)
-    side.write_text(json.dumps(info, indent=2))
+    except KeyboardInterrupt:  # kill -INT: the sidecar still gets the wall time; resumable as ever
+        info["diagnosis"] = f"interrupted at t = {float(io.read_snapshot(h5)['t']):.6g} s (last snapshot)"
+        raise
+    finally:
+        info["wall_s"] += time.perf_counter() - t0
+        info["compile_s"] = compile_estimate(timings)
+        side.write_text(json.dumps(info, indent=2))
     return info
