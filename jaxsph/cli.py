@@ -2,6 +2,7 @@
 
   jaxsph run SCENE --out FILE.h5 [--t-end T] [--resume] [KEY=VALUE ...]
   jaxsph scenes                  list scenes and their parameters (defaults, units)
+  jaxsph info FILE.h5            summarize an output file (how far it ran, diagnostics, gauges)
   jaxsph demo                    the hydrostatic tank at small size, both schemes (the main job)
   jaxsph accuracy                print the operator accuracy table on jittered lattices
 """
@@ -174,6 +175,43 @@ def run_scene(args) -> int:
     return 0
 
 
+def info(args) -> int:
+    """A summary of an output file: scene, parameters, how far it ran and how, its gauges."""
+    import json
+    from pathlib import Path
+
+    import numpy as np
+
+    from . import io as jio
+    from . import state as st
+
+    path = Path(args.file)
+    if not path.is_file():
+        print(f"jaxsph info: {str(path)!r} is not a file", file=sys.stderr)
+        return 2
+    attrs = jio.read_attrs(path)
+    config = json.loads(attrs["config"])
+    names, times = jio.snapshot_times(path)
+    last = jio.read_snapshot(path)
+    d = jio.read_diagnostics(path)
+    fluid = int((last["kind"] == 0).sum())
+    print(f"{path}: scene {attrs['scene']!r}, jaxsph {attrs['jaxsph_version']}, units {attrs['units']}")
+    print(f"  parameters: {json.dumps(config.get('parameters', {}), default=str)}")
+    print(f"  {last['x'].size} particles ({fluid} fluid); {len(names)} snapshots, t = {times[0]:g} to {times[-1]:g} s "
+          f"(step {int(last['step'])}); last snapshot status: {st.describe(int(last.get('status', 0)))}")
+    if "stopped" in attrs:
+        print(f"  STOPPED: {attrs['stopped']}")
+    if d["step"].size:
+        drift = float(np.max(np.abs(d["fluid_volume"] / d["fluid_volume"][0] - 1)))
+        print(f"  steps recorded: {d['step'].size}; dt {d['dt'].min():.3g} to {d['dt'].max():.3g} s; PPE iterations "
+              f"mean {d['ppe_iterations'].mean():.1f}, max {int(d['ppe_iterations'].max())}, largest residual "
+              f"{d['ppe_residual'].max():.2e}; max speed {d['max_speed'].max():.3g}; volume drift {drift:.2e}")
+    for name, g in jio.read_gauges(path).items():
+        print(f"  gauge {name} at x = {g['x']:g}: depth {g['depth'].min():.4g} to {g['depth'].max():.4g} "
+              f"(last {g['depth'][-1]:.4g})" if g["t"].size else f"  gauge {name} at x = {g['x']:g}: no records")
+    return 0
+
+
 def list_scenes(args) -> int:
     from . import scenes
 
@@ -218,12 +256,14 @@ def main(argv=None) -> int:
     r.add_argument("assignments", nargs="*", metavar="KEY=VALUE",
                    help="scene parameters and solver options (`jaxsph scenes` lists both)")
     sub.add_parser("scenes", help="list scenes and their parameters")
+    i = sub.add_parser("info", help="summarize an output file (how far it ran, diagnostics, gauges)")
+    i.add_argument("file")
     args, rest = parser.parse_known_args(argv)
     if rest:  # KEY=VALUE items placed after options (argparse leaves them over)
         if args.command != "run" or any(r.startswith("-") for r in rest):
             parser.error(f"unrecognized arguments: {' '.join(rest)}")
         args.assignments = list(args.assignments) + rest
-    return {"demo": demo, "accuracy": accuracy, "run": run_scene, "scenes": list_scenes}[args.command](args)
+    return {"demo": demo, "accuracy": accuracy, "run": run_scene, "scenes": list_scenes, "info": info}[args.command](args)
 
 
 if __name__ == "__main__":

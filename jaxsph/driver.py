@@ -146,6 +146,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
         capacity = int(snap.get("neighbor_capacity", 0)) or None
         cells = int(snap.get("cell_capacity", 0)) or None
         io.truncate_diagnostics(path, int(snap["step"]))
+        io.set_attr(path, "stopped", None)  # a resumed run is no longer a stopped one
     nbrs = _allocate(search, s, capacity, cells)
     if path is not None and not resume:
         io.create(path, scene.name, {"parameters": scene.parameters, "config": dataclasses.asdict(config)},
@@ -243,6 +244,8 @@ def _fail(path, s, params, pending, nbrs, status, failed=None, blame=""):
     where = ""
     if failed is not None:
         where = f" between t = {float(s.t):.6g} s (step {good}, last good state) and t = {float(failed.t):.6g} s"
-    raise SimulationError(f"simulation stopped{where}: {st.describe(status)}{blame}"
-                          + (f"; the last good state is the last snapshot in {path}" if path else ""),
+    message = f"simulation stopped{where}: {st.describe(status)}{blame}"
+    if path is not None:
+        io.set_attr(path, "stopped", message)  # the diagnosis stays with the file (`jaxsph info`)
+    raise SimulationError(message + (f"; the last good state is the last snapshot in {path}" if path else ""),
                           status, s, path)

@@ -1,7 +1,8 @@
 """HDF5 output (h5py) that a crash or a kill cannot corrupt.
 
 Layout: root attributes ``scene``, ``config`` (JSON of every parameter), ``jaxsph_version``,
-``units``; ``/snapshots/<step as 8 digits>`` with attributes ``t``, ``step``, ``status``,
+``units``, and ``stopped`` (the diagnosis) while the run's last attempt ended in a failure;
+``/snapshots/<step as 8 digits>`` with attributes ``t``, ``step``, ``status``,
 ``neighbor_capacity``, ``cell_capacity`` (the lists' sizes, for an exact resume) and datasets
 ``x``, ``y`` (physical), ``u``, ``v``, ``p``, ``rho``, ``kind`` (0 = fluid), ``free_surface``,
 plus ``xi``, ``zeta`` (computational) and ``rho_target`` (the relaxation target), for exact resume;
@@ -183,6 +184,17 @@ def truncate_diagnostics(path, last_step: int):
                 one[k][:] = data
 
     _atomic(Path(path), cut)
+
+
+def set_attr(path, key: str, value=None):
+    """Sets (or, with value None, removes) a root attribute, atomically like every write."""
+    def put(f):
+        if value is None:
+            f.attrs.pop(key, None)
+        else:
+            f.attrs[key] = value
+
+    _atomic(Path(path), put)
 
 
 def read_attrs(path) -> dict:

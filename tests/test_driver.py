@@ -100,6 +100,22 @@ def test_wall_penetration_names_the_particle(tmp_path):
         jaxsph.run(scene._replace(state=bad), T_END, tmp_path / "wall.h5", chunk=CHUNK, progress=False)
     assert err.value.status & st.WALL_PENETRATION
     assert f"#{lowest} at (x, y) = (" in str(err.value)
+    assert "crossed a wall" in io.read_attrs(tmp_path / "wall.h5")["stopped"]  # the diagnosis stays with the file
+
+
+def test_cli_info_summarizes_a_file_and_a_resume_clears_stopped(uninterrupted, tmp_path, capsys):
+    from jaxsph import cli
+
+    path, _ = uninterrupted
+    copy = tmp_path / "copy.h5"
+    copy.write_bytes(path.read_bytes())
+    io.set_attr(copy, "stopped", "simulation stopped: a test")
+    assert cli.main(["info", str(copy)]) == 0
+    out = capsys.readouterr().out
+    assert "scene 'hydrostatic'" in out and "STOPPED: simulation stopped: a test" in out and "volume drift" in out
+    jaxsph.run(scenes.hydrostatic(**ARGS), T_END + 0.02, copy, chunk=CHUNK, resume=True, progress=False)
+    assert "stopped" not in io.read_attrs(copy)
+    assert cli.main(["info", str(tmp_path / "none.h5")]) == 2
 
 
 def test_forced_overflow_reallocates_or_stops(tmp_path, monkeypatch):
