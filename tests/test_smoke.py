@@ -123,8 +123,11 @@ def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     r = run(ROOT / "benchmarks" / "cadam.py", "report", "--work", work, "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
-    runs = json.loads((tmp_path / "cadam.json").read_text())["runs"]
+    report = json.loads((tmp_path / "cadam.json").read_text())
+    runs = report["runs"]
     assert runs[0]["t_reached"] >= 0.1 - 1e-9 and set(runs[0]["gauges"]) == {"G4", "G10", "G13", "G20"}
+    assert np.isnan(runs[0]["g4_ritter_rms"])  # 0.1 s does not cover Ritter's 10 s window
+    assert set(report["ritter"]["arrival"]) == {"G4", "G10"} and report["ritter"]["arrival"]["G4"]["error"] < -0.25
     assert (tmp_path / "cadam_gauges.png").exists()
 
 
@@ -143,6 +146,7 @@ def test_dambreak_front_benchmark_smoke(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     (m,) = json.loads((tmp_path / "sill_flume.json").read_text())["runs"]
     assert m["diagnosis"] == "ok" and m["t_reached"] >= 0.05 - 1e-9 and set(m["gauges"]) == {"G1", "G2", "G3"}
+    assert m["gauges"]["G1"]["arrival"]["0.02H0"]["ritter_particle"] > m["gauges"]["G1"]["arrival"]["0.02H0"]["ritter"]
     assert abs(m["volume_drift"]) < 5e-3 and (tmp_path / "sill_flume_levels.png").exists()
 
 
