@@ -197,7 +197,8 @@ def run_resumable(scene, name: str, t_end: float, work: Path, chunk: int = 200, 
     except jaxsph.SimulationError as e:
         info["diagnosis"] = str(e)
     except KeyboardInterrupt:  # kill -INT: the sidecar still gets the wall time; resumable as ever
-        info["diagnosis"] = f"interrupted at t = {float(io.read_snapshot(h5)['t']):.6g} s (last snapshot)"
+        last = f"t = {float(io.read_snapshot(h5)['t']):.6g} s" if h5.exists() and io.snapshot_names(h5) else "no snapshot"
+        info["diagnosis"] = f"interrupted ({last} on disk)"
         raise
     finally:
         info["wall_s"] += time.perf_counter() - t0

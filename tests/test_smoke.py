@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -224,3 +225,22 @@ def test_ppe_tolerance_benchmark_smoke(tmp_path):
     assert 1e-6 < speed[1e-4]["ppe_residual_max"] <= 1e-4
     assert all(row["diagnosis"] == "ok" for row in out["cadam"]["rows"]) and out["cadam"]["rows"][0]["gap_mean"] == 0
     assert all(row["stable"] for row in out["tank"]["rows"]) and (tmp_path / "ppe_tolerance_small.png").exists()
+
+
+def test_an_interrupted_benchmark_run_keeps_its_sidecar(tmp_path, monkeypatch):
+    """kill -INT of a resumable benchmark run: the sidecar JSON is still written (wall time and the
+    diagnosis), so the report and a resume see the run."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import common
+
+    import jaxsph
+    from jaxsph import scenes
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(jaxsph, "run", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        common.run_resumable(scenes.hydrostatic(d0=5.0), "cut", 0.1, tmp_path)
+    side = json.loads((tmp_path / "cut.json").read_text())
+    assert side["diagnosis"].startswith("interrupted") and side["wall_s"] >= 0
