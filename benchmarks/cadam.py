@@ -175,7 +175,7 @@ def gauge_figure(plt, data, runs, path, label):
         for meta, g in runs:
             if n in g:
                 ax.plot(g[n]["t"], g[n]["depth"], lw=1, label=label(meta))
-        if GATE < ref["x"] <= BUMP_TOE:  # flat dry bed from the gate: Ritter's solution until reflections
+        if GATE < ref["x"] < BUMP_TOE:  # flat dry bed from the gate: Ritter's solution until reflections
             t = np.linspace(0.05, RITTER_WINDOW, 200)
             ax.plot(t, ritter_depth(ref["x"] - GATE, t, G, H0), "k--", lw=0.8, label="Ritter (frictionless, instant gate)")
         ax.set_ylabel(f"{n} depth [m]")
