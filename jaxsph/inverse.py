@@ -251,7 +251,6 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
             raise FitError(f"iteration {k}: the gradient is not finite at theta = {theta}", k, theta)
         return theta, float(value), g
 
-    k = k_first - 1
     for k in range(k_first, iterations + 1) if not done else ():
         try:
             theta, value, g = evaluate(z, k)
