@@ -187,7 +187,11 @@ def truncate_diagnostics(path, last_step: int):
 
 
 def set_attr(path, key: str, value=None):
-    """Sets (or, with value None, removes) a root attribute, atomically like every write."""
+    """Sets (or, with value None, removes) a root attribute, atomically like every write (a removal
+    of an absent attribute writes nothing: each write copies the file)."""
+    if value is None and key not in read_attrs(path):
+        return
+
     def put(f):
         if value is None:
             f.attrs.pop(key, None)
