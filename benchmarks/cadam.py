@@ -54,7 +54,7 @@ RITTER_WINDOW = 10.0  # [s]: at G4 Ritter's solution holds until the bump's refl
 # reservoir's back-wall reflection arrive (~11-13 s; measured G4 follows it to 12 s)
 
 
-def ritter_rms(t, depth, distance=19.5 - GATE, t_max=RITTER_WINDOW) -> float:
+def ritter_rms(t, depth, distance=dict(CADAM_GAUGES)["G4"] - GATE, t_max=RITTER_WINDOW) -> float:
     """RMS / H0 of a depth record (t (n,) [s], depth (n,) [m]) against Ritter's exact frictionless
     dry-bed depth ``distance`` [m] downstream of the gate (G4 by default) over 0 < t <= t_max
     (at most RITTER_WINDOW, where it holds); NaN for a record that stops before t_max (a run that

@@ -96,18 +96,19 @@ def parse_assignments(items) -> dict:
 SCENE_SET = ("d0", "box_lower", "box_upper", "walls", "gauges", "transform")
 
 
-def options(builder) -> dict:
-    """{name: default} of what ``jaxsph run`` takes for a scene: its parameters, then every other
-    ``jaxsph.Config`` field (solver options such as ``ppe_tol``), which the builders pass on."""
+def solver_options() -> dict:
+    """{name: default} of the ``jaxsph.Config`` fields a user may set for any scene."""
     import dataclasses
 
     from .config import Config
 
-    out = {name: default for name, default, _ in builder.PARAMETERS}
-    for f in dataclasses.fields(Config):
-        if f.name not in SCENE_SET:
-            out.setdefault(f.name, f.default)
-    return out
+    return {f.name: f.default for f in dataclasses.fields(Config) if f.name not in SCENE_SET}
+
+
+def options(builder) -> dict:
+    """{name: default} of what ``jaxsph run`` takes for a scene: its parameters, then the solver
+    options (``solver_options``, such as ``ppe_tol``), which the builders pass on to Config."""
+    return {**solver_options(), **{name: default for name, default, _ in builder.PARAMETERS}}
 
 
 def check_value(key, value, default):
@@ -219,11 +220,7 @@ def list_scenes(args) -> int:
         print(f"{name}: {(builder.__doc__ or '').strip().splitlines()[0]}")
         for key, default, text in builder.PARAMETERS:
             print(f"    {key:<20} default {default!r:<12} {text}")
-    import dataclasses
-
-    from .config import Config
-
-    rest = [f"{f.name}={f.default!r}" for f in dataclasses.fields(Config) if f.name not in SCENE_SET]
+    rest = [f"{name}={default!r}" for name, default in solver_options().items()]
     print("solver options, any scene (jaxsph.Config; its docstring describes each), with their defaults:")
     line = "   "
     for item in rest:

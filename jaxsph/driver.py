@@ -22,7 +22,7 @@ from jax_md.partition import PartitionErrorCode as PEC
 from . import coordinates as co
 from . import io
 from . import state as st
-from .solver import search_for, simulate_jit
+from .solver import search_for, simulate_jit, through_walls
 
 
 class SimulationError(RuntimeError):
@@ -215,8 +215,7 @@ def _culprits(config, search, params, state, status, limit=3) -> str:
     if status & st.NAN:
         bad |= ~(np.isfinite(xi) & np.isfinite(zeta) & np.isfinite(u) & np.isfinite(v) & np.isfinite(np.asarray(state.p)))
     if status & st.WALL_PENETRATION:
-        xi_min, xi_max, zeta_min = config.walls
-        bad |= fluid & ((xi < xi_min) | (xi > xi_max) | (zeta < zeta_min))
+        bad |= np.asarray(through_walls(config, fluid, xi, zeta))
     if status & st.OUTSIDE_BOX:
         bad |= np.asarray(search.outside(xi, zeta))
     idx = np.nonzero(bad)[0]

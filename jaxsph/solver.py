@@ -56,6 +56,13 @@ def multigrid_cells(config: Config) -> mg.Grid:
     return mg.grid(config.box_lower, config.box_upper, config.d0, reach)
 
 
+def through_walls(config: Config, fluid, xi, zeta):
+    """(N,) bool: fluid particles past the side walls or below the bed in (xi, zeta) (the
+    WALL_PENETRATION bit; the driver's diagnosis names them with the same test)."""
+    xi_min, xi_max, zeta_min = config.walls
+    return fluid & ((xi < xi_min) | (xi > xi_max) | (zeta < zeta_min))
+
+
 def accept_threshold(config: Config, tol: float) -> float:
     """The true relative residual above which a solve to ``tol`` is redone by the fallback and,
     still above it, stops the run: Config.ppe_accept, or tol where that is looser."""
@@ -101,7 +108,6 @@ def make_step(config: Config):
     vol0 = d0 * d0
     lattice_ratio = reference_density(config)  # rho0_ref / rho0
     guard = dict(min_neighbors=config.min_neighbors, max_cond=config.max_cond)
-    xi_min, xi_max, zeta_min = config.walls
     solve_ppe = ppe_solver(config)
 
     def step(carry, params: Params, capture: bool = False):
@@ -256,8 +262,7 @@ def make_step(config: Config):
                          & jnp.isfinite(v1) & jnp.isfinite(p_new))
         status |= jnp.where(finite, 0, st.NAN)
         status |= jnp.where((sol.residual <= accept_threshold(config, config.ppe_tol)) & rp_ok, 0, st.PPE_NOT_CONVERGED)
-        pen = fluid & ((xi1 < xi_min) | (xi1 > xi_max) | (zeta1 < zeta_min))
-        status |= jnp.where(jnp.any(pen), st.WALL_PENETRATION, 0)
+        status |= jnp.where(jnp.any(through_walls(config, fluid, xi1, zeta1)), st.WALL_PENETRATION, 0)
         status |= jnp.where(jnp.any(search.outside(xi1, zeta1)), st.OUTSIDE_BOX, 0)
         status |= jnp.where(overflowed(nbrs), st.NEIGHBOR_OVERFLOW, 0)
         status |= jnp.where(dt < config.dt_min, st.DT_TOO_SMALL, 0)
