@@ -207,6 +207,10 @@ def info(args) -> int:
         print(f"  steps recorded: {d['step'].size}; dt {d['dt'].min():.3g} to {d['dt'].max():.3g} s; PPE iterations "
               f"mean {d['ppe_iterations'].mean():.1f}, max {int(d['ppe_iterations'].max())}, largest residual "
               f"{d['ppe_residual'].max():.2e}; max speed {d['max_speed'].max():.3g}; volume drift {drift:.2e}")
+        hits = d.get("wall_guarded", np.zeros(0))  # absent in files written before the guard
+        if hits.any():
+            print(f"  wall guard: {int(hits.sum())} particle contacts in {int((hits > 0).sum())} steps "
+                  f"(first at t = {d['t'][hits > 0][0]:.4g} s)")
     for name, g in jio.read_gauges(path).items():
         print(f"  gauge {name} at x = {g['x']:g}: depth {g['depth'].min():.4g} to {g['depth'].max():.4g} "
               f"(last {g['depth'][-1]:.4g})" if g["t"].size else f"  gauge {name} at x = {g['x']:g}: no records")

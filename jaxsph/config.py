@@ -167,6 +167,12 @@ class Config:
     bed_roughness: the equivalent sand roughness k_s [length] of a log-law bed shear on the
     fluid layer next to the bed (``jaxsph.friction``; 0, the default: no bed friction beyond the
     no-slip viscous walls, compiled out).
+    wall_guard: a fluid particle the step carries past a wall plane is mirrored back and loses
+    its velocity into the wall (``stabilization.wall_guard``; counted per step in the diagnostics'
+    ``wall_guarded``) instead of stopping the run with WALL_PENETRATION. Off by default (a still
+    tank whose particle crosses the bed has failed); the dam-break scenes turn it on: their spray
+    falls onto the bed faster than the pressure and the dynamic stabilizer stop it at the adaptive
+    step (benchmarks/README.md "Accuracy against cost").
     Time step: adaptive_dt with courant (|v| dt / d0 <= courant) and the viscous and force limits;
     dt_min a floor below which the run stops.
     gauges: ((name, x), ...) water-level gauges recorded every step (jaxsph.gauges: a column
@@ -216,6 +222,7 @@ class Config:
     reproject: int = 0
     reproject_tol: float = 1e-3
     bed_roughness: float = 0.0
+    wall_guard: bool = False
     adaptive_dt: bool = False
     courant: float = 0.2
     dt_min: float = 0.0

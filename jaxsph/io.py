@@ -8,7 +8,8 @@ Layout: root attributes ``scene``, ``config`` (JSON of every parameter), ``jaxsp
 plus ``xi``, ``zeta`` (computational) and ``rho_target`` (the relaxation target), for exact resume;
 ``/diagnostics`` with per-step ``t``, ``dt``, ``ppe_iterations``, ``ppe_residual``,
 ``max_speed``, ``fluid_volume``, ``step``, ``ppe_initial_residual`` (of the warm start),
-``ppe_fallback`` (1 where the GMRES retry was used); ``/gauges/<name>`` (one per configured
+``ppe_fallback`` (1 where the GMRES retry was used), ``wall_guarded`` (particles the wall guard
+mirrored back, ``Config.wall_guard``); ``/gauges/<name>`` (one per configured
 gauge) with per-step ``t``, ``level`` (free-surface elevation y) and ``depth`` (above the bed),
 attribute ``x``.
 
@@ -29,7 +30,8 @@ from . import coordinates as co
 from .state import State
 
 DIAGNOSTICS = ("step", "t", "dt", "ppe_iterations", "ppe_residual", "ppe_initial_residual", "ppe_fallback",
-               "max_speed", "fluid_volume", "free_surface_count", "reproject_iterations")
+               "max_speed", "fluid_volume", "free_surface_count", "reproject_iterations",
+               "wall_guarded")
 
 
 def _dataset(g, k):

@@ -14,6 +14,7 @@ One step (paper §2-4, corrected as in METHOD.md):
   7. XSPH on free-surface particles, dynamic stabilizer
   8. advection d xi/dt = u, d zeta/dt = v - h' u
   9. optimized particle shifting in (xi, zeta) with a Taylor correction of the velocity
+ 10. optionally the last-resort wall contact (Config.wall_guard)
 Features a scene switches off in ``Config`` are not traced at all.
 
 ``simulate`` is the pure function gradients go through: lax.scan over ``make_step``.
@@ -257,6 +258,11 @@ def make_step(config: Config):
             v1 = jnp.where(fluid, v1 + sx * gv1[:, 0] + sz * gv1[:, 1], 0.0)
             xi1, zeta1 = xi1 + sx, zeta1 + sz
 
+        guarded = jnp.zeros((), jnp.int32)
+        if config.wall_guard:  # the last-resort contact: a particle past a wall is mirrored back
+            xi1, zeta1, u1, v1, hit = stabilization.wall_guard(xi1, zeta1, u1, v1, hp, fluid, config.walls)
+            guarded = jnp.sum(hit.astype(jnp.int32))
+
         status = s.status
         finite = jnp.all(jnp.isfinite(xi1) & jnp.isfinite(zeta1) & jnp.isfinite(u1)
                          & jnp.isfinite(v1) & jnp.isfinite(p_new))
@@ -270,7 +276,7 @@ def make_step(config: Config):
 
         new = st.State(xi1, zeta1, u1, v1, p_new, rho, jnp.broadcast_to(target, rho.shape).astype(dtype), free, s.kind, s.t + dt, s.step + 1, status)
         bulk = fluid & ~free
-        info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, reproject_iterations=rp_it, ppe_residual=sol.residual, ppe_initial_residual=sol.initial_residual, ppe_fallback=fell_back,
+        info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, reproject_iterations=rp_it, ppe_residual=sol.residual, ppe_initial_residual=sol.initial_residual, ppe_fallback=fell_back, wall_guarded=guarded,
                     max_speed=jnp.max(jnp.where(fluid, kernels.safe_hypot(u1, v1), 0.0)),
                     free_surface_count=jnp.sum(free.astype(jnp.int32)),
                     fluid_volume=jnp.sum(jnp.where(bulk, rho0 * vol / rho, jnp.where(fluid, vol, 0.0))),

@@ -84,6 +84,25 @@ def contact(pr: Pairs, rate_xi, rate_zeta, fluid, d_ds, wall_normal):
     return dxi - into * wx, dzeta - into * wz
 
 
+def wall_guard(xi, zeta, u, v, hp, fluid, walls):
+    """The last-resort wall contact (``Config.wall_guard``): a fluid particle that the step has
+    carried past a wall plane (xi_min, xi_max, zeta_min = ``walls``) is mirrored back across it
+    and loses its velocity into that wall (an inelastic contact in the (xi, zeta) frame: the
+    computational rate (u, v - h' u) along the wall normal is set to 0; tangential motion kept).
+    A particle the pressure and the dynamic stabilizer left to cross a wall (spray hitting the bed
+    faster than they act) would otherwise stop the run. xi, zeta (N,) the step's new positions,
+    u, v (N,) physical velocities, hp (N,) h'(xi). Returns (xi, zeta, u, v, hit (N,) bool)."""
+    xi_min, xi_max, zeta_min = walls
+    low, high, below = fluid & (xi < xi_min), fluid & (xi > xi_max), fluid & (zeta < zeta_min)
+    rate_xi, rate_zeta = u, v - hp * u
+    rate_xi = jnp.where(low, jnp.maximum(rate_xi, 0.0), jnp.where(high, jnp.minimum(rate_xi, 0.0), rate_xi))
+    rate_zeta = jnp.where(below, jnp.maximum(rate_zeta, 0.0), rate_zeta)
+    xi = jnp.where(low, 2 * xi_min - xi, jnp.where(high, 2 * xi_max - xi, xi))
+    zeta = jnp.where(below, 2 * zeta_min - zeta, zeta)
+    hit = low | high | below
+    return xi, zeta, jnp.where(hit, rate_xi, u), jnp.where(hit, rate_zeta + hp * rate_xi, v), hit
+
+
 def wall_normals(xi, zeta, fluid, walls):
     """Unit normals (nx, nz) (N,) of the wall lattice in the (xi, zeta) frame, pointing into the
     tank (xi_min, xi_max, zeta_min = ``walls``); zero on fluid particles and in the corners."""

@@ -103,6 +103,26 @@ def test_wall_penetration_names_the_particle(tmp_path):
     assert "crossed a wall" in io.read_attrs(tmp_path / "wall.h5")["stopped"]  # the diagnosis stays with the file
 
 
+def test_wall_guard_keeps_the_run_going_and_counts_the_contact(tmp_path, capsys):
+    """The same throw with Config.wall_guard: the run reaches t_end, the particle is back above the
+    bed, and the contact is counted in the diagnostics and in `jaxsph info`."""
+    from jaxsph import cli
+
+    scene = scenes.hydrostatic(wall_guard=True, **ARGS)
+    fluid = np.nonzero(np.asarray(scene.state.kind) == 0)[0]
+    lowest = fluid[np.argmin(np.asarray(scene.state.zeta)[fluid])]
+    bad = scene.state._replace(v=scene.state.v.at[lowest].set(-3 * scene.config.d0 / float(scene.params.dt)))
+    out = tmp_path / "guard.h5"
+    final = jaxsph.run(scene._replace(state=bad), 0.02, out, chunk=CHUNK, progress=False)
+    assert float(final.t) == pytest.approx(0.02) and int(final.status) == 0
+    fl = np.asarray(final.kind) == 0
+    assert np.asarray(final.zeta)[fl].min() >= 0.0
+    hits = io.read_diagnostics(out)["wall_guarded"]
+    assert hits[0] >= 1 and hits.sum() >= 1
+    assert cli.main(["info", str(out)]) == 0
+    assert "wall guard: " in capsys.readouterr().out
+
+
 def test_cli_info_summarizes_a_file_and_a_resume_clears_stopped(uninterrupted, tmp_path, capsys):
     from jaxsph import cli
 

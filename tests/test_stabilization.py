@@ -76,6 +76,30 @@ def test_contact_removes_only_approach_velocity():
     assert du[k] == 0 and dv[k] == 0
 
 
+def test_wall_guard_mirrors_crossers_and_removes_only_their_velocity_into_the_wall():
+    """Past the bed (on a slope h' = 0.5), past each side wall, inside, and a wall particle: only
+    the crossers move, mirrored across their plane, and lose only their computational rate into it."""
+    walls = (0.0, 10.0, 0.0)
+    xi = jnp.asarray([3.0, -0.2, 10.3, 5.0, 5.0])
+    zeta = jnp.asarray([-0.1, 1.0, 2.0, 0.2, -0.5])
+    u = jnp.asarray([1.0, -2.0, 3.0, 1.0, 0.0])
+    v = jnp.asarray([-1.0, 1.0, 1.0, -5.0, 0.0])
+    hp = jnp.asarray([0.5, 0.0, 0.0, 0.5, 0.0])
+    fluid = jnp.asarray([True, True, True, True, False])
+    x1, z1, u1, v1, hit = (np.asarray(a) for a in stabilization.wall_guard(xi, zeta, u, v, hp, fluid, walls))
+    np.testing.assert_array_equal(hit, [True, True, True, False, False])
+    np.testing.assert_allclose(x1, [3.0, 0.2, 9.7, 5.0, 5.0])
+    np.testing.assert_allclose(z1, [0.1, 1.0, 2.0, 0.2, -0.5])
+    # bed crosser: rate (1, -1 - 0.5) -> (1, 0), so v = h' u = 0.5 (sliding along the slope kept)
+    np.testing.assert_allclose([u1[0], v1[0]], [1.0, 0.5])
+    np.testing.assert_allclose([u1[1], v1[1]], [0.0, 1.0])  # side walls: u into the wall gone, v kept
+    np.testing.assert_allclose([u1[2], v1[2]], [0.0, 1.0])
+    np.testing.assert_allclose([u1[3:], v1[3:]], [[1.0, 0.0], [-5.0, 0.0]])  # untouched
+    # a crosser already leaving its wall keeps its velocity
+    _, _, u2, v2, _ = stabilization.wall_guard(xi, zeta, -u, -v, hp, fluid, walls)
+    np.testing.assert_allclose([u2[0], v2[0], u2[1], u2[2]], [-1.0, 1.0, 2.0, -3.0])
+
+
 def test_bed_friction_follows_the_log_law_on_the_first_layer_only():
     """The tangential velocity of a first-layer fluid particle falls by the implicit log-law
     factor; the normal component, the second layer and wall particles are untouched."""

@@ -102,6 +102,7 @@ def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, l
     params = Params(bathymetry=bed, nu=nu, alpha=alpha, gravity=g, rho0=rho0, dt=dt)
     check_params(params)
     wall_top = 2.0 * h0 + LAYERS * d0
+    config_overrides.setdefault("wall_guard", True)  # spray lands on the bed (Config.wall_guard)
     config = tank_config(width, wall_top, d0, LAYERS, headroom=2.0 * h0, scheme=scheme, transform=True,
                          dtype=dtype, ppe_solver=ppe_solver, xsph=xsph, dynamic_stabilizer=dynamic_stabilizer,
                          shifting=shifting, adaptive_dt=adaptive_dt,
