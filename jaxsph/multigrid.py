@@ -8,7 +8,7 @@ method only has to fix what the cycle leaves.
 Coarsening: the particles' computational positions (xi, zeta) are binned into square cells of
 2 d0 (level 1), then 4 d0, 8 d0, ... (each cell the union of 2 x 2 cells below it), fixed by the
 neighbor-search box, so every level has a static size; level 1 keeps only its occupied cells (at
-most ``capacity``), the coarser grids are whole. The prolongation P is piecewise constant
+most ``capacity``), and so does every coarser level (``capacities``). The prolongation P is piecewise constant
 (unsmoothed aggregation); the coarse operators are Galerkin products C = P^T (D^-1 A) P of the
 Jacobi-scaled system, stored as (cells, (2 r + 1)^2) stencils over neighboring cells; the
 coarsest level (<= ``COARSEST`` cells) is solved with a dense inverse. Smoother: weighted Jacobi,
@@ -116,16 +116,17 @@ def worthwhile(g: Grid, n: int) -> bool:
 
 class Hierarchy(NamedTuple):
     """Per step: the level-1 aggregate of each particle (N,) (sentinel M1 for eliminated rows and
-    overflowing cells), the unknown mask (N,), the fine Jacobi diagonal D (N,), the coarse stencils per level (level 1:
-    (M1, S) over its occupied cells, then (cells, S) on the full grids), the level-1 neighbor
-    table (M1, S) and parents (M1,) (sentinels past the ends), the coarsest inverse."""
+    overflowing cells), the unknown mask (N,), the fine Jacobi diagonal D (N,), and per coarse
+    level, over its occupied cells only (M_l of them, ``capacities``): the stencils (M_l, S_l),
+    the neighbor tables (M_l, S_l) and, but on the coarsest, the parents (M_l,) (sentinels past
+    the ends: M_l, M_l+1); the coarsest inverse."""
 
     agg: jax.Array
     unknown: jax.Array
     diag: jax.Array
     coef: tuple[jax.Array, ...]
-    nbr1: jax.Array
-    parent1: jax.Array
+    nbr: tuple[jax.Array, ...]
+    parent: tuple[jax.Array, ...]
     inverse: jax.Array
 
 
@@ -141,30 +142,49 @@ def capacity(g: Grid, n: int) -> int:
     return n1 if len(g.shapes) == 1 else int(min(n1, max(COARSEST, n // 2)))
 
 
+def capacities(g: Grid, n: int) -> tuple[int, ...]:
+    """M_l per level: M1 = ``capacity``, then half the level below (a parent has up to 4 children;
+    a film one cell deep gives 2), at least COARSEST, at most the whole grid. On PySPH's dam break
+    (23,618 particles, a box mostly air) the whole level-2 grid had 1,329 occupied cells of 11,021."""
+    out = [capacity(g, n)]
+    for nx, nz in g.shapes[1:]:
+        out.append(int(min(nx * nz, max(COARSEST, -(-out[-1] // 2)))))
+    return tuple(out)
+
+
+def _compact(full, n_full, m):
+    """The first m occupied cells of a grid of n_full, in cell order: (full_of (m,), the map
+    (n_full + 1,) from a full index to its compact one, m for the unoccupied, overflowing and the
+    sentinel n_full); full (k,) the full cell of each row below (n_full: none)."""
+    occupied = jnp.zeros(n_full + 1, bool).at[full].set(True)[:n_full]
+    full_of = jnp.nonzero(occupied, size=m, fill_value=n_full)[0]
+    to = jnp.full(n_full + 1, m, jnp.int32).at[full_of].set(jnp.arange(m, dtype=jnp.int32)).at[n_full].set(m)
+    return full_of, to
+
+
+def _padded(table, sentinel):
+    """A static (cells, ...) table with one sentinel row appended (jnp)."""
+    return jnp.asarray(np.concatenate([table, np.full((1,) + table.shape[1:], sentinel, table.dtype)]))
+
+
 def setup(g: Grid, matrix, unknown, diag, xi, zeta) -> Hierarchy:
     """Builds the coarse operators for the PPE on ``unknown`` (N,) rows: off-diagonal entries from
     ``matrix`` (a Stencil, (N, K, 1)), the full diagonal ``diag`` (N,) (nonzero on unknowns), the
-    particles' computational positions xi, zeta (N,) [length]. Level 1 keeps only the occupied
-    cells (the boxes of dam breaks are mostly air)."""
+    particles' computational positions xi, zeta (N,) [length]. Every level keeps only its
+    occupied cells (the boxes of dam breaks are mostly air): a cell is occupied if an unknown
+    lies in it, on level 1, or if one of its children is, above."""
     nx, nz = g.shapes[0]
     r = g.radius[0]
     side = 2 * r + 1
     n1 = nx * nz
     n = xi.shape[0]
-    m1 = capacity(g, n)
+    ms = capacities(g, n)
+    m1 = ms[0]
     cx = jnp.clip(jnp.floor((xi - g.lower[0]) / g.cell).astype(jnp.int32), 0, nx - 1)
     cz = jnp.clip(jnp.floor((zeta - g.lower[1]) / g.cell).astype(jnp.int32), 0, nz - 1)
     cell = jnp.where(unknown, cx * nz + cz, n1)
-    if len(g.shapes) == 1:
-        agg, nbr1, parent1 = cell, jnp.asarray(g.nbr[0]), jnp.zeros(0, jnp.int32)
-    else:  # compact: the first m1 occupied cells, in cell order
-        occupied = jnp.zeros(n1 + 1, bool).at[cell].set(True)[:n1]
-        full_of = jnp.nonzero(occupied, size=m1, fill_value=n1)[0]
-        compact = jnp.full(n1 + 1, m1, jnp.int32).at[full_of].set(jnp.arange(m1, dtype=jnp.int32)).at[n1].set(m1)
-        agg = compact[cell]
-        nbr1 = compact[jnp.asarray(np.vstack([g.nbr[0], np.full((1, side**2), n1, np.int32)]))[full_of]]
-        n2 = g.shapes[1][0] * g.shapes[1][1]
-        parent1 = jnp.asarray(np.append(g.parent[0], n2).astype(np.int32))[full_of]
+    full_of, to = _compact(cell, n1, m1)
+    agg = to[cell]
     idx, c = matrix.idx, matrix.coef[..., 0]
     j = jnp.minimum(idx, n - 1)
     dx, dz = cx[j] - cx[:, None], cz[j] - cz[:, None]
@@ -176,24 +196,32 @@ def setup(g: Grid, matrix, unknown, diag, xi, zeta) -> Hierarchy:
     center = jnp.where(agg < m1, agg * side**2 + _center(r), m1 * side**2)
     flat = jnp.zeros(m1 * side**2 + 1, diag.dtype).at[dest.reshape(-1)].add(jnp.where(ok, b, 0.0).reshape(-1))
     flat = flat.at[center].add(jnp.where(agg < m1, 1.0, 0.0))
-    coefs = [flat[:-1].reshape(m1, side**2)]
-    for lev, dest_l in enumerate(g.dest):
-        shape_next = g.shapes[lev + 1]
+    coefs, nbrs, parents = [flat[:-1].reshape(m1, side**2)], [], []
+    for lev in range(len(g.shapes)):
+        n_l = g.shapes[lev][0] * g.shapes[lev][1]
+        nbrs.append(to[_padded(g.nbr[lev], n_l)[full_of]])  # (M_l, S_l) in compact numbering
+        if lev == len(g.shapes) - 1:
+            break
+        n_next = g.shapes[lev + 1][0] * g.shapes[lev + 1][1]
         s_next = (2 * g.radius[lev + 1] + 1) ** 2
-        size = shape_next[0] * shape_next[1] * s_next
-        if lev == 0:  # the compact rows' destinations (unused rows: the sentinel)
-            dest_l = jnp.asarray(np.vstack([dest_l.reshape(n1, -1), np.full((1, side**2), size, np.int32)]))[full_of]
-        flat = jnp.zeros(size + 1, diag.dtype).at[dest_l.reshape(-1)].add(coefs[-1].reshape(-1))
-        coefs.append(flat[:-1].reshape(-1, s_next))
-    last = coefs[-1]
-    nbr = nbr1 if len(coefs) == 1 else jnp.asarray(g.nbr[-1])
+        m_next = ms[lev + 1]
+        parent_full = _padded(g.parent[lev], n_next)[full_of]  # (M_l,)
+        dest_full = _padded(g.dest[lev].reshape(n_l, -1), n_next * s_next)[full_of]  # (M_l, S_l)
+        full_of, to = _compact(parent_full, n_next, m_next)
+        parents.append(to[parent_full])
+        # the Galerkin product's destinations in the next level's compact stencil rows
+        into = to[jnp.minimum(dest_full // s_next, n_next)]
+        dest = jnp.where(into < m_next, into * s_next + dest_full % s_next, m_next * s_next)
+        flat = jnp.zeros(m_next * s_next + 1, diag.dtype).at[dest.reshape(-1)].add(coefs[-1].reshape(-1))
+        coefs.append(flat[:-1].reshape(m_next, s_next))
+    last, nbr = coefs[-1], nbrs[-1]
     m = last.shape[0]
     dense = jnp.zeros((m, m + 1), diag.dtype).at[np.arange(m)[:, None], nbr].add(last)[:, :m]
     empty = jnp.all(dense == 0, axis=1)
     dense = dense + jnp.diag(jnp.where(empty, 1.0, 0.0))
     inverse = jnp.linalg.inv(dense)
     inverse = jnp.where(jnp.all(jnp.isfinite(inverse)), inverse, 0.0)  # singular: no coarsest correction
-    h = Hierarchy(agg, unknown, diag, tuple(coefs), nbr1, parent1, inverse)
+    h = Hierarchy(agg, unknown, diag, tuple(coefs), tuple(nbrs), tuple(parents), inverse)
     return lax.stop_gradient(h)
 
 
@@ -217,7 +245,7 @@ def preconditioner(g: Grid, h: Hierarchy, matvec):
         if lev == len(h.coef) - 1:
             return h.inverse @ f
         coef = h.coef[lev]
-        nbr, parent = (h.nbr1, h.parent1) if lev == 0 else (g.nbr[lev], g.parent[lev])
+        nbr, parent = h.nbr[lev], h.parent[lev]
         dl = coef[:, _center(g.radius[lev])]
         dl = jnp.where(dl > 0, dl, 1.0)
         x = OMEGA * f / dl

@@ -27,7 +27,7 @@ def system():
 
 
 def test_hierarchy_shapes_and_galerkin_coarse_operator(system):
-    """Levels halve the cells down to <= COARSEST; level 1 keeps the occupied cells only; its
+    """Levels halve the cells down to <= COARSEST; each level keeps the occupied cells only; level 1's
     operator is exactly P^T D^-1 A P (P: piecewise constant on the 2 d0 cells), tested on a
     random coarse vector, and level 2 is the same product of level 1."""
     g, h, ppe, diag = system["grid"], system["hier"], system["ppe"], system["diag"]
@@ -41,13 +41,14 @@ def test_hierarchy_shapes_and_galerkin_coarse_operator(system):
     xc = jax.random.normal(jax.random.PRNGKey(0), (m1,))
     fine = jnp.where(ppe.unknown, jnp.pad(xc, (0, 1))[h.agg], 0.0)
     expected = jax.ops.segment_sum(jnp.where(ppe.unknown, a(fine) / diag, 0.0), h.agg, m1 + 1)[:m1]
-    np.testing.assert_allclose(np.asarray(mg._apply(h.coef[0], h.nbr1, xc)), np.asarray(expected),
+    np.testing.assert_allclose(np.asarray(mg._apply(h.coef[0], h.nbr[0], xc)), np.asarray(expected),
                                rtol=1e-12, atol=1e-12 * float(jnp.max(jnp.abs(expected))))
-    n2 = sizes[1]
-    x2 = jax.random.normal(jax.random.PRNGKey(1), (n2,))
-    up = mg._apply(h.coef[0], h.nbr1, jnp.pad(x2, (0, 1))[h.parent1])
-    np.testing.assert_allclose(np.asarray(mg._apply(h.coef[1], g.nbr[1], x2)),
-                               np.asarray(jax.ops.segment_sum(up, h.parent1, n2 + 1)[:n2]), rtol=1e-11, atol=1e-11)
+    m2 = h.coef[1].shape[0]  # level 2, compact too: the same product of level 1
+    assert m2 == mg.capacities(g, ppe.unknown.size)[1] <= sizes[1]
+    x2 = jax.random.normal(jax.random.PRNGKey(1), (m2,))
+    up = mg._apply(h.coef[0], h.nbr[0], jnp.pad(x2, (0, 1))[h.parent[0]])
+    np.testing.assert_allclose(np.asarray(mg._apply(h.coef[1], h.nbr[1], x2)),
+                               np.asarray(jax.ops.segment_sum(up, h.parent[0], m2 + 1)[:m2]), rtol=1e-11, atol=1e-11)
 
 
 def test_preconditioned_solve_agrees_with_jacobi_in_far_fewer_iterations(system):
