@@ -75,7 +75,11 @@ class Config:
     stops the run); walls (xi_min, xi_max, zeta_min) of the closed tank [length]: a fluid
     particle beyond them has penetrated a wall.
     Operators: scheme "2nd-1st" or "0th-0th" (Table 1); transform False compiles the coordinate
-    transformation out (flat bed); min_neighbors / max_cond the correction-matrix guard.
+    transformation out (flat bed); min_neighbors / max_cond the correction-matrix guard;
+    max_stencil_spread: SPH(2) rows whose Laplacian coefficients spread over more than this
+    times their sum (sum |c_ij| > spread |sum c_ij|: a near-singular PPE row) take the
+    Espanol-Revenga stencil (``operators.sph2``; inf, the default: no such check; the dam-break
+    scenes use 20, above the still tank's 7).
     Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
     surface_offset: Dirichlet value rho0 g max(n_y, 0) delta instead of 0 (jaxsph.pressure);
     surface_depth: how delta is found, "half_spacing" (default: d0 / 2 on every flagged particle)
@@ -190,6 +194,7 @@ class Config:
     transform: bool = True
     min_neighbors: int = 6
     max_cond: float = 1e6
+    max_stencil_spread: float = float("inf")
     free_surface_beta: float = 0.97
     free_surface_width: float = 0.05
     surface_offset: bool = True
@@ -276,6 +281,8 @@ class Config:
         for name in ("ppe_tol", "ppe_accept", "reproject_tol", "xsph_eps", "ds_distance", "ds_kappa", "shifting_coeff",
                      "shifting_cap", "courant", "max_cond"):
             _positive(name, getattr(self, name))
+        if not (self.max_stencil_spread >= 1):  # a spread is never below its sum; inf turns the check off
+            raise ValueError(f"Config.max_stencil_spread must be >= 1 (or inf: off), got {self.max_stencil_spread!r}")
         names = [g[0] for g in self.gauges]
         if len(set(names)) != len(names) or not all(isinstance(n, str) and n for n in names):
             raise ValueError(f"Config.gauges needs unique non-empty names, got {names!r}")

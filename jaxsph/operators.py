@@ -232,7 +232,7 @@ class SPH2(NamedTuple):
     cond: jax.Array
 
 
-def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_COND) -> SPH2:
+def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_COND, max_spread=np.inf) -> SPH2:
     """Builds the SPH(2) second-derivative and second-order gradient stencils (METHOD.md §2.3).
 
         q_ij = [x^2, y^2, xy],  g_i^c = sum_k V_k q_ik[c] grad~w_ik,  p_ij = q_ij - r_ij . g_i
@@ -241,6 +241,11 @@ def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_CO
         <grad phi>^2nd = <grad phi>^1st - 1/2 sum_c g_i^c D_c
 
     Exact for quadratic fields at any particle with an accepted M_i (truncated support too).
+    Rejected rows (too few neighbors, cond M_i > max_cond, or a Laplacian row sum_j c_ij whose
+    spread sum_j |c_ij| exceeds max_spread |sum_j c_ij|) take Espanol-Revenga's stencil and the
+    first-order gradient. The spread is ~1-7 on a still tank's rows; a sparse, irregular cloud at
+    a dam-break surface gave 51 (coefficients of +-1e4 summing to a diagonal of -845 /m^2), a
+    near-singular PPE row whose solution spiked to 250x the hydrostatic pressure.
     """
     q = jnp.stack([p.dx * p.dx, p.dy * p.dy, p.dx * p.dy], -1)  # (N, K, 3)
     vg = jnp.stack([p.vol * c.gx, p.vol * c.gy], -1)  # (N, K, 2) = first-order coefficients
@@ -255,6 +260,9 @@ def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_CO
     raw = 2.0 * jnp.einsum("nce,nke->nkc", minv, t)  # [xx, yy, 2xy]
     grad2 = vg - 0.5 * jnp.einsum("ncd,nkc->nkd", g, raw)
     second = raw * jnp.array([1.0, 1.0, 0.5], raw.dtype)
+    if np.isfinite(max_spread):
+        lap = jnp.where(p.mask, second[..., 0] + second[..., 1], 0.0)
+        ok = ok & (jnp.sum(jnp.abs(lap), 1) <= max_spread * jnp.abs(jnp.sum(lap, 1)))
     es = espanol_revenga_stencil(p).coef
     okk = ok[:, None, None]
     return SPH2(Stencil(p.idx, jnp.where(okk, second, es)),

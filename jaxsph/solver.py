@@ -127,7 +127,7 @@ def make_step(config: Config):
         corr = op.corrected_kernel_gradient(pr, **guard)
         grad1 = op.first_order_gradient_stencil(pr, corr)
         if config.scheme == "2nd-1st":
-            second = op.sph2(pr, corr, **guard).second
+            second = op.sph2(pr, corr, max_spread=config.max_stencil_spread, **guard).second
         else:
             second = op.espanol_revenga_stencil(pr)
         if config.transform:

@@ -17,6 +17,9 @@ from . import Scene
 from .tank import check_positive, column_particles, initial_state, tank_config
 
 LAYERS = 3
+# Config.max_stencil_spread of the dam breaks: above the still tank's rows (at most 7.2, R = 10 cm,
+# d0 = 1 cm), below the 51 of the CADAM row whose PPE solution spiked (d0 = 0.075 m, 15.15 s)
+STENCIL_SPREAD = 20.0
 
 _COMMON = (
     ("scheme", "2nd-1st", f"operator set of Table 1, one of {SCHEMES}"),
@@ -103,6 +106,7 @@ def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, l
     check_params(params)
     wall_top = 2.0 * h0 + LAYERS * d0
     config_overrides.setdefault("wall_guard", True)  # spray lands on the bed (Config.wall_guard)
+    config_overrides.setdefault("max_stencil_spread", STENCIL_SPREAD)  # sparse surface clouds
     config = tank_config(width, wall_top, d0, LAYERS, headroom=2.0 * h0, scheme=scheme, transform=True,
                          dtype=dtype, ppe_solver=ppe_solver, xsph=xsph, dynamic_stabilizer=dynamic_stabilizer,
                          shifting=shifting, adaptive_dt=adaptive_dt,
