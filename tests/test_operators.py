@@ -124,6 +124,35 @@ def test_guard_never_nan_and_reports_fallback():
     assert all(np.all(np.isfinite(np.asarray(g))) for g in grads)
 
 
+def test_spread_guard_rejects_only_near_singular_laplacian_rows():
+    """max_spread: a row whose SPH(2) Laplacian coefficients spread over more than max_spread
+    times their sum takes Espanol-Revenga's stencil; a regular lattice (truncated edges included)
+    stays below 20 everywhere, a sparse irregular cloud (40 % of a jittered lattice removed) has
+    rows above it, and every other row is unchanged."""
+    def build(x, y, max_spread):
+        p = op.pairs(jnp.asarray(x), jnp.asarray(y), jnp.ones(x.size), acc.lattice_neighbors(x, y, 1.2).idx, 1.2)
+        return p, op.sph2(p, op.corrected_kernel_gradient(p), max_spread=max_spread)
+
+    def spread(p, s):
+        lap = np.asarray(jnp.where(p.mask, s.second.coef[..., 0] + s.second.coef[..., 1], 0.0))
+        return np.abs(lap).sum(1) / np.abs(lap.sum(1))
+
+    x, y, _ = acc.jittered_lattice(24, 24, 1.0, 0.0, seed=0)
+    p, free = build(x, y, np.inf)
+    assert spread(p, free)[np.asarray(free.ok)].max() < 20
+    x, y, _ = acc.jittered_lattice(16, 16, 1.0, 0.45, seed=2)
+    keep = np.random.default_rng(2).random(x.size) > 0.4
+    p, free = build(x[keep], y[keep], np.inf)
+    _, guarded = build(x[keep], y[keep], 20.0)
+    bad = np.asarray(free.ok) & (spread(p, free) > 20)
+    assert bad.sum() >= 2
+    np.testing.assert_array_equal(np.asarray(guarded.ok), np.asarray(free.ok) & ~bad)
+    es = np.asarray(op.espanol_revenga_stencil(p).coef)
+    np.testing.assert_allclose(np.asarray(guarded.second.coef)[bad], es[bad], rtol=1e-14, atol=0)
+    np.testing.assert_allclose(np.asarray(guarded.second.coef)[~bad], np.asarray(free.second.coef)[~bad],
+                               rtol=1e-14, atol=0)
+
+
 def test_differentiable_in_positions_and_values():
     x, y, vol = acc.jittered_lattice(10, 10, 1.0, 0.2, seed=3)
     phi, _, _ = acc.smooth_field(x / 5, y / 5)
