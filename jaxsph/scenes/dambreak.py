@@ -31,6 +31,8 @@ _COMMON = (
     ("dynamic_stabilizer", True, "dynamic stabilizer"),
     ("shifting", True, "optimized particle shifting"),
     ("gauges", None, "water-level gauges ((name, x), ...); default the scene's"),
+    ("wall_guard", True, "mirror a fluid particle the step carried past a wall back (Config.wall_guard)"),
+    ("max_stencil_spread", STENCIL_SPREAD, "SPH(2) rows spread beyond this x their sum take Espanol-Revenga's (Config)"),
 )
 
 SILL_PARAMETERS = (
