@@ -100,7 +100,8 @@ def step_split(scene, steps: int) -> dict:
         pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h)
         c = op.corrected_kernel_gradient(pr)
         g1 = op.first_order_gradient_stencil(pr, c)
-        sec = op.sph2(pr, c).second if config.scheme == "2nd-1st" else op.espanol_revenga_stencil(pr)
+        sec = (op.sph2(pr, c, max_spread=config.max_stencil_spread).second if config.scheme == "2nd-1st"
+               else op.espanol_revenga_stencil(pr))
         b = params.bathymetry
         return co.laplacian_stencil(sec, g1, b.dh(s.xi), b.d2h(s.xi)).coef, g1.coef
 

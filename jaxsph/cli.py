@@ -225,7 +225,8 @@ def list_scenes(args) -> int:
         for key, default, text in builder.PARAMETERS:
             print(f"    {key:<20} default {default!r:<12} {text}")
     rest = [f"{name}={default!r}" for name, default in solver_options().items()]
-    print("solver options, any scene (jaxsph.Config; its docstring describes each), with their defaults:")
+    print("solver options, any scene (jaxsph.Config; its docstring describes each), with their defaults "
+          "(a scene's own listing above takes precedence):")
     line = "   "
     for item in rest:
         if len(line) + len(item) > 100:

@@ -119,7 +119,7 @@ class Hierarchy(NamedTuple):
     overflowing cells), the unknown mask (N,), the fine Jacobi diagonal D (N,), and per coarse
     level, over its occupied cells only (M_l of them, ``capacities``): the stencils (M_l, S_l),
     the neighbor tables (M_l, S_l) and, but on the coarsest, the parents (M_l,) (sentinels past
-    the ends: M_l, M_l+1); the coarsest inverse."""
+    the ends: M_l in the tables, the next level's M_{l+1} in the parents); the coarsest inverse."""
 
     agg: jax.Array
     unknown: jax.Array

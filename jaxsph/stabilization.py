@@ -88,7 +88,8 @@ def wall_guard(xi, zeta, u, v, hp, fluid, walls):
     """The last-resort wall contact (``Config.wall_guard``): a fluid particle that the step has
     carried past a wall plane (xi_min, xi_max, zeta_min = ``walls``) is mirrored back across it
     and loses its velocity into that wall (an inelastic contact in the (xi, zeta) frame: the
-    computational rate (u, v - h' u) along the wall normal is set to 0; tangential motion kept).
+    computational rate (u, v - h' u) along the wall normal is set to 0, the other rate kept; on a
+    sloping bed this is an oblique projection in the physical frame).
     A particle the pressure and the dynamic stabilizer left to cross a wall (spray hitting the bed
     faster than they act) would otherwise stop the run. xi, zeta (N,) the step's new positions,
     u, v (N,) physical velocities, hp (N,) h'(xi). Returns (xi, zeta, u, v, hit (N,) bool)."""
