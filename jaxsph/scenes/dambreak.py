@@ -20,6 +20,7 @@ LAYERS = 3
 # Config.max_stencil_spread of the dam breaks: above the still tank's rows (at most 7.2, R = 10 cm,
 # d0 = 1 cm), below the 51 of the CADAM row whose PPE solution spiked (d0 = 0.075 m, 15.15 s)
 STENCIL_SPREAD = 20.0
+GUARDS = dict(wall_guard=True, max_stencil_spread=STENCIL_SPREAD)  # the dam breaks' Config defaults
 
 _COMMON = (
     ("scheme", "2nd-1st", f"operator set of Table 1, one of {SCHEMES}"),
@@ -31,8 +32,8 @@ _COMMON = (
     ("dynamic_stabilizer", True, "dynamic stabilizer"),
     ("shifting", True, "optimized particle shifting"),
     ("gauges", None, "water-level gauges ((name, x), ...); default the scene's"),
-    ("wall_guard", True, "mirror a fluid particle the step carried past a wall back (Config.wall_guard)"),
-    ("max_stencil_spread", STENCIL_SPREAD, "SPH(2) rows spread beyond this x their sum take Espanol-Revenga's (Config)"),
+    ("wall_guard", GUARDS["wall_guard"], "mirror a fluid particle the step carried past a wall back (Config.wall_guard)"),
+    ("max_stencil_spread", GUARDS["max_stencil_spread"], "SPH(2) rows spread beyond this x their sum take Espanol-Revenga's (Config)"),
 )
 
 SILL_PARAMETERS = (
@@ -107,8 +108,7 @@ def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, l
     params = Params(bathymetry=bed, nu=nu, alpha=alpha, gravity=g, rho0=rho0, dt=dt)
     check_params(params)
     wall_top = 2.0 * h0 + LAYERS * d0
-    config_overrides.setdefault("wall_guard", True)  # spray lands on the bed (Config.wall_guard)
-    config_overrides.setdefault("max_stencil_spread", STENCIL_SPREAD)  # sparse surface clouds
+    config_overrides = {**GUARDS, **config_overrides}  # spray on the bed, sparse surface clouds
     config = tank_config(width, wall_top, d0, LAYERS, headroom=2.0 * h0, scheme=scheme, transform=True,
                          dtype=dtype, ppe_solver=ppe_solver, xsph=xsph, dynamic_stabilizer=dynamic_stabilizer,
                          shifting=shifting, adaptive_dt=adaptive_dt,
