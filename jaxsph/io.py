@@ -52,13 +52,26 @@ def _atomic(path: Path, fn, create=False):
     os.replace(tmp, path)
 
 
+def strict_json(value):
+    """``value`` with every non-finite float written as the string "inf", "-inf" or "nan", so that
+    it dumps to strict JSON (Python's json would write Infinity, which other readers reject)."""
+    if isinstance(value, float) and not np.isfinite(value):
+        return str(value)
+    if isinstance(value, dict):
+        return {k: strict_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [strict_json(v) for v in value]
+    return value
+
+
 def create(path, scene_name: str, config: dict, units: str, version: str, gauges=()):
-    """Creates (or truncates) an output file with its root attributes; gauges ((name, x), ...)."""
+    """Creates (or truncates) an output file with its root attributes; gauges ((name, x), ...).
+    ``config`` is stored as strict JSON (``strict_json``)."""
     path = Path(path)
 
     def init(f):
         f.attrs["scene"] = scene_name
-        f.attrs["config"] = json.dumps(config, default=str)
+        f.attrs["config"] = json.dumps(strict_json(config), default=str, allow_nan=False)
         f.attrs["jaxsph_version"] = version
         f.attrs["units"] = units
         f.create_group("snapshots")
