@@ -10,8 +10,17 @@ from __future__ import annotations
 import math
 
 import jax.numpy as jnp
+import numpy as np
 
 SUPPORT = 2.0  # kernel support radius in units of h
+
+
+def lattice_distances(h_over_d0: float):
+    """Distances [x d0] (NumPy, self included) from a particle of a square lattice of spacing d0
+    to every lattice point within one spacing beyond the kernel support."""
+    n = int(np.ceil(SUPPORT * h_over_d0)) + 1
+    i, j = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1))
+    return np.hypot(i, j).ravel()
 
 
 def sigma(h):
