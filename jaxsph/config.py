@@ -181,7 +181,13 @@ class Config:
     dt_min a floor below which the run stops.
     gauges: ((name, x), ...) water-level gauges recorded every step (jaxsph.gauges: a column
     integral of fluid volume under a 1D M4 kernel of smoothing length gauge_h d0 [x d0]).
-    skin: Verlet skin of the neighbor list (x d0). dtype: "float64" or "float32" (the PPE
+    skin: Verlet skin of the neighbor list (x d0). support_slots: the fraction of the list's
+    slots per particle the step keeps, holding each particle's pairs inside the kernel support 2h
+    (``operators.compact``; its other slots, padding and the skin's pairs, hold zero coefficients
+    and cost in every stencil and PPE matvec), never fewer than 1.25 x a lattice particle's
+    pairs inside 2h (``operators.support_slots``: a fresh list is kept whole, a list the driver
+    grew after an overflow is compacted); more pairs inside 2h than that is an overflow (the
+    driver grows the list); 1 keeps every slot, uncompacted. dtype: "float64" or "float32" (the PPE
     matrix and right-hand side are built in the run's dtype and solved in float64 either way).
     """
 
@@ -234,6 +240,7 @@ class Config:
     gauges: tuple[tuple[str, float], ...] = ()
     gauge_h: float = 1.0
     skin: float = 0.3
+    support_slots: float = 0.75
     dtype: str = "float64"
 
     def __post_init__(self):
@@ -293,6 +300,8 @@ class Config:
         _positive("gauge_h", self.gauge_h)
         if not (np.isfinite(self.bed_roughness) and self.bed_roughness >= 0):
             raise ValueError(f"Config.bed_roughness must be >= 0 (a roughness length; 0: off), got {self.bed_roughness!r}")
+        if not 0 < self.support_slots <= 1:
+            raise ValueError(f"Config.support_slots must be a fraction in (0, 1], got {self.support_slots!r}")
         if self.skin < 0:
             raise ValueError(f"Config.skin must be >= 0, got {self.skin!r}")
         if self.ppe_maxiter < 1:

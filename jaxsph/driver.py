@@ -60,12 +60,13 @@ OVERFLOWS = (("neighbors", PEC.NEIGHBOR_LIST_OVERFLOW), ("cells", PEC.CELL_LIST_
 
 def _grown(search, s, nbrs, code: int):
     """(list, what): the list re-allocated at s after an overflow, 1.5x the slots per particle
-    where the list overflowed, 1.5x the cell capacity where the cell list did (a crowded cell;
-    the slots are kept, since every slot costs in every step), never smaller than before; what:
-    the names of the overflows in ``code`` (``OVERFLOWS``)."""
-    what = [name for name, bit in OVERFLOWS if code & bit]
+    where the list or its kernel-support slots (``Config.support_slots``: no bit in jax-md's
+    ``code``) overflowed, 1.5x the cell capacity where the cell list did (a crowded cell; the
+    slots are kept, since every slot costs in every step), never smaller than before; what: the
+    names of the overflows in ``code`` (``OVERFLOWS``), or ["support"]."""
+    what = [name for name, bit in OVERFLOWS if code & bit] or ["support"]  # else the support slots
     k, cells = nbrs.max_occupancy, nbrs.cell_list_capacity
-    if "neighbors" in what or cells is None:
+    if "neighbors" in what or "support" in what or cells is None:
         k = int(math.ceil(1.5 * k))
     if cells is not None and "cells" in what:
         cells = int(math.ceil(1.5 * cells))
@@ -119,8 +120,8 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
         includes compilation: first - median of the rest estimates the compile time).
       events: a list to which every neighbor-list reallocation is appended as a dict (``step``,
         ``call``: the index of the chunk call that overflowed, ``overflow``: "neighbors" and/or
-        "cells", the new ``capacity`` and ``cells``); the redone chunk call that follows compiles
-        again (the list's shape changed).
+        "cells", or "support" (the kernel-support slots), the new ``capacity`` and ``cells``);
+        the redone chunk call that follows compiles again (the list's shape changed).
     Raises:
       SimulationError on NaN, PPE non-convergence, wall penetration, a particle leaving the box or
       an overflow that re-allocation cannot fix; the last good state is then the file's last

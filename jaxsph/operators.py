@@ -73,8 +73,50 @@ class Stencil(NamedTuple):
         return -jnp.sum(self.coef, axis=1)
 
 
-def pairs(x, y, volume, idx, h) -> Pairs:
-    """Per-pair geometry for positions x, y (N,) [length], volumes (N,), Dense idx (N, K)."""
+def support_slots(k: int, fraction: float, h_over_d0: float) -> int:
+    """Slots per particle the pair geometry keeps of a K-slot list (``Config.support_slots``):
+    ``fraction`` x K, never fewer than 1.25 x the pairs inside 2h of a lattice particle (25 at
+    h = 1.2 d0: a fresh list, allocated with 1.25 x its fullest row, is then kept whole; a list
+    the driver grew after an overflow is compacted)."""
+    r = kernels.lattice_distances(h_over_d0)
+    lattice = int(np.sum((r > 0) & (r < kernels.SUPPORT * h_over_d0)))
+    return k if fraction >= 1 else min(k, max(int(np.ceil(fraction * k)), int(np.ceil(1.25 * lattice))))
+
+
+def compact(x, y, idx, h, slots: int):
+    """(idx (N, slots), count (N,)): each row's pairs inside the kernel support 2h, moved to the
+    front in list order (padding N after them), and how many there are before truncation.
+
+    A Verlet list holds padding (jax-md allocates 1.25 x the fullest row, the driver grows a list
+    1.5x per overflow) and the skin's pairs, out to 2h + skin, on which every kernel quantity
+    vanishes: a lattice particle has 20 pairs inside 2h at h = 1.2 d0, a list grown once 38
+    slots, and every slot costs in the set-up, every stencil and every PPE matvec.
+    ``count > slots`` means pairs were dropped (the caller flags an overflow).
+    """
+    mask = pair_mask(idx)
+    dx = jnp.where(mask, x[idx] - x[:, None], 0.0)
+    dy = jnp.where(mask, y[idx] - y[:, None], 0.0)
+    inside = mask & (dx * dx + dy * dy < (kernels.SUPPORT * h) ** 2)
+    count = jnp.sum(inside, axis=1)
+    n = idx.shape[0]
+    if slots >= idx.shape[1]:
+        return jnp.where(inside, idx, n), count
+    # each kept pair's slot is its rank among the row's pairs inside 2h (a scatter: 8x cheaper
+    # than a stable argsort of the row here); the rest go to a spare column that is cut off
+    rank = jnp.cumsum(inside, axis=1) - 1
+    rank = jnp.where(inside & (rank < slots), rank, slots)
+    out = jnp.full((n, slots + 1), n, idx.dtype).at[jnp.arange(n)[:, None], rank].set(idx)
+    return out[:, :slots], count
+
+
+def pairs(x, y, volume, idx, h, slots: int | None = None) -> Pairs:
+    """Per-pair geometry for positions x, y (N,) [length], volumes (N,), Dense idx (N, K).
+
+    With ``slots`` (static), only the pairs inside the kernel support are kept, compacted into
+    (N, slots) (``compact``); ``count`` is then taken before truncation, so ``count > slots``
+    (``dropped``) tells that some were lost."""
+    if slots is not None:
+        idx, count = compact(x, y, idx, h, slots)
     mask = pair_mask(idx)
     dx = jnp.where(mask, x[idx] - x[:, None], 0.0)
     dy = jnp.where(mask, y[idx] - y[:, None], 0.0)
@@ -84,9 +126,14 @@ def pairs(x, y, volume, idx, h) -> Pairs:
     w = jnp.where(mask, kernels.w(jnp.where(safe, r, 0.0), h), 0.0)  # coincident pairs: W(0)
     f = jnp.where(mask, -kernels.dw_over_r(r, h), 0.0)
     vol = jnp.where(mask, volume[idx], 0.0)
-    # neighbors inside the kernel support (the list also holds the skin's pairs, out to 2h + skin)
-    count = jnp.sum(mask & (r2 < (kernels.SUPPORT * h) ** 2), axis=1)
+    if slots is None:  # neighbors inside the kernel support (the list also holds the skin's pairs)
+        count = jnp.sum(mask & (r2 < (kernels.SUPPORT * h) ** 2), axis=1)
     return Pairs(idx, mask, dx, dy, r, w, f * dx, f * dy, vol, count)
+
+
+def dropped(p: Pairs):
+    """True when some row has more pairs inside the support than its slots (``pairs(slots=)``)."""
+    return jnp.any(p.count > p.idx.shape[1])
 
 
 # ----------------------------------------------------------------------------- 0th order

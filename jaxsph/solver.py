@@ -1,7 +1,8 @@
 """The projection-method ISPH step and the pure, jit-compiled time loop (METHOD.md §4-5).
 
 One step (paper §2-4, corrected as in METHOD.md):
-  1. neighbor list update in (xi, zeta) (reused through the skin)
+  1. neighbor list update in (xi, zeta) (reused through the skin); the pairs inside the kernel
+     support compacted into Config.support_slots of the list's slots
   2. geometry: W, grad_w, first-order correction (eq. 21), SPH(2) (eqs. 24-27) or
      Espanol-Revenga (eq. 23) stencils, the transformed Laplacian c_trans . D^ (eq. 17)
   3. <rho>_i and free-surface flags (<rho>_i < beta rho0_ref)
@@ -33,7 +34,7 @@ from . import friction, gauges, pressure, stabilization
 from . import multigrid as mg
 from . import state as st
 from .config import Config, Params
-from .neighbors import NeighborSearch, overflowed
+from .neighbors import NeighborSearch, overflowed, pair_mask
 
 
 def search_for(config: Config) -> NeighborSearch:
@@ -42,11 +43,18 @@ def search_for(config: Config) -> NeighborSearch:
                           skin=config.skin * config.d0)
 
 
+def pair_slots(config: Config, nbrs) -> int | None:
+    """The slots per particle the step's pair geometry keeps (``Config.support_slots`` of the
+    list's; None: all, uncompacted)."""
+    if config.support_slots >= 1:
+        return None
+    slots = op.support_slots(nbrs.idx.shape[1], config.support_slots, config.h_over_d0)
+    return slots if slots < nbrs.idx.shape[1] else None
+
+
 def reference_density(config: Config, rho0=1.0) -> float:
     """rho0_ref = sum_j m_j W_ij at a full-support lattice particle (METHOD.md §1)."""
-    n = int(np.ceil(2 * config.h_over_d0)) + 1
-    i, j = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1))
-    r = np.hypot(i, j).ravel() * config.d0
+    r = kernels.lattice_distances(config.h_over_d0) * config.d0
     with jax.ensure_compile_time_eval():
         return float(rho0 * np.sum(np.asarray(kernels.w(jnp.asarray(r), config.h))) * config.d0**2)
 
@@ -123,7 +131,7 @@ def make_step(config: Config):
         fluid = s.kind == st.FLUID
         n = s.xi.shape[0]
         vol = jnp.full(n, vol0, dtype)
-        pr = op.pairs(s.xi, s.zeta, vol, nbrs.idx, jnp.asarray(h, dtype))
+        pr = op.pairs(s.xi, s.zeta, vol, nbrs.idx, jnp.asarray(h, dtype), slots=pair_slots(config, nbrs))
         corr = op.corrected_kernel_gradient(pr, **guard)
         grad1 = op.first_order_gradient_stencil(pr, corr)
         if config.scheme == "2nd-1st":
@@ -251,8 +259,12 @@ def make_step(config: Config):
         zeta1 = jnp.where(fluid, s.zeta + dt * rate_zeta, s.zeta)
 
         if config.shifting:
+            # near the surface: a surface particle in the whole list (its skin's pairs included),
+            # as before the compaction (Config.support_slots) dropped those pairs from pr
+            near = free | jnp.any(pair_mask(nbrs.idx) & free[nbrs.idx], 1)
             sx, sz = stabilization.shifting(pr, fluid, free, d0=d0, h=h, coeff=config.shifting_coeff,
-                                            cap=config.shifting_cap, min_neighbors=config.min_neighbors)
+                                            cap=config.shifting_cap, min_neighbors=config.min_neighbors,
+                                            near=near)
             gu1, gv1 = grad1(u1), grad1(v1)  # Taylor correction of the velocity
             u1 = jnp.where(fluid, u1 + sx * gu1[:, 0] + sz * gu1[:, 1], 0.0)
             v1 = jnp.where(fluid, v1 + sx * gv1[:, 0] + sz * gv1[:, 1], 0.0)
@@ -270,7 +282,7 @@ def make_step(config: Config):
         status |= jnp.where((sol.residual <= accept_threshold(config, config.ppe_tol)) & rp_ok, 0, st.PPE_NOT_CONVERGED)
         status |= jnp.where(jnp.any(through_walls(config, fluid, xi1, zeta1)), st.WALL_PENETRATION, 0)
         status |= jnp.where(jnp.any(search.outside(xi1, zeta1)), st.OUTSIDE_BOX, 0)
-        status |= jnp.where(overflowed(nbrs), st.NEIGHBOR_OVERFLOW, 0)
+        status |= jnp.where(overflowed(nbrs) | op.dropped(pr), st.NEIGHBOR_OVERFLOW, 0)
         status |= jnp.where(dt < config.dt_min, st.DT_TOO_SMALL, 0)
         status = status.astype(jnp.int32)
 

@@ -115,11 +115,12 @@ def wall_normals(xi, zeta, fluid, walls):
     return jnp.where(keep, side, 0.0), jnp.where(keep, bottom, 0.0)
 
 
-def shifting(pr: Pairs, fluid, free_surface, *, d0, h, coeff, cap, min_neighbors):
+def shifting(pr: Pairs, fluid, free_surface, *, d0, h, coeff, cap, min_neighbors, near=None):
     """Optimized particle shifting (Khayyer, Gotoh, Shimizu 2017; METHOD.md §6.1).
 
     grad C_i = sum_j V_j [1 + 0.2 (W_ij / W(d0))^4] grad_w_ij;  delta r = -coeff h^2 grad C,
-    projected on the tangent (I - n n) at free-surface particles and their neighbors, with
+    projected on the tangent (I - n n) at free-surface particles and their neighbors (``near``
+    (N,) bool; default: those in ``pr``), with
     n = -sum V grad_w / |.|; zero for splashed particles (fewer than min_neighbors); capped at
     cap * d0. Returns (dxi, dzeta) (N,) [length], zero on walls.
     """
@@ -128,7 +129,8 @@ def shifting(pr: Pairs, fluid, free_surface, *, d0, h, coeff, cap, min_neighbors
     gcx, gcy = jnp.sum(f * pr.gx, 1), jnp.sum(f * pr.gy, 1)
     dx, dy = -coeff * h * h * gcx, -coeff * h * h * gcy
     nx, ny = outward_normal(pr)
-    near = free_surface | jnp.any(pr.mask & free_surface[pr.idx], 1)
+    if near is None:
+        near = free_surface | jnp.any(pr.mask & free_surface[pr.idx], 1)
     dot = dx * nx + dy * ny
     dx, dy = jnp.where(near, dx - dot * nx, dx), jnp.where(near, dy - dot * ny, dy)
     mag = kernels.safe_hypot(dx, dy)

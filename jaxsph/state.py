@@ -25,7 +25,7 @@ MESSAGES = {
                        "raise ppe_maxiter, check the time step, or use ppe_solver='scipy_gmres'",
     WALL_PENETRATION: "a fluid particle crossed a wall; reduce dt or enable the dynamic stabilizer",
     OUTSIDE_BOX: "a particle left the neighbor-search box; enlarge the domain or reduce dt",
-    NEIGHBOR_OVERFLOW: "the neighbor list overflowed and could not be re-allocated",
+    NEIGHBOR_OVERFLOW: "the neighbor list overflowed (or its kernel-support slots did) and could not be re-allocated",
     DT_TOO_SMALL: "the adaptive time step fell below its floor",
 }
 

@@ -5,6 +5,7 @@ import signal
 import subprocess
 import sys
 import time
+from types import SimpleNamespace
 
 import h5py
 import jax.numpy as jnp
@@ -31,8 +32,9 @@ def test_output_layout(uninterrupted):
     path, final = uninterrupted
     with h5py.File(path, "r") as f:
         assert f.attrs["scene"] == "hydrostatic"
-        cfg = json.loads(f.attrs["config"])
+        cfg = json.loads(f.attrs["config"], parse_constant=lambda c: pytest.fail(f"config holds {c}, not JSON"))
         assert cfg["parameters"]["d0"] == 2.5 and cfg["config"]["scheme"] == "2nd-1st"
+        assert cfg["config"]["max_stencil_spread"] == "inf"  # a non-finite float, as a string
         assert f.attrs["jaxsph_version"] == jaxsph.__version__ and "cm" in f.attrs["units"]
         names = sorted(f["snapshots"])
         assert names == [f"{k:08d}" for k in range(0, 201, 40)]
@@ -136,6 +138,35 @@ def test_cli_info_summarizes_a_file_and_a_resume_clears_stopped(uninterrupted, t
     jaxsph.run(scenes.hydrostatic(**ARGS), T_END + 0.02, copy, chunk=CHUNK, resume=True, progress=False)
     assert "stopped" not in io.read_attrs(copy)
     assert cli.main(["info", str(tmp_path / "none.h5")]) == 2
+
+
+def test_support_slots_change_nothing_and_overflow_like_the_list(monkeypatch):
+    """Compacting each particle's pairs to those inside the kernel support (the default
+    ``support_slots`` = 0.75: 25 of this list's 28 slots) gives the run of every slot (1.0) to
+    rounding over a chunk (the summation order differs, and the PPE solves to 1e-8 follow it
+    to about that level; over hundreds of steps a rounding
+    difference can flip a particle's free-surface flag, a discrete change): the other pairs carry
+    zeros. Slots too few for the pairs inside 2h stop the chunk as an overflow ("support"), and
+    the driver grows the list until they fit."""
+    from jaxsph import operators as op
+    from jaxsph import solver
+
+    scene = scenes.hydrostatic(**ARGS)
+    k = solver.search_for(scene.config).allocate(scene.state.xi, scene.state.zeta).idx.shape[1]
+    assert solver.pair_slots(scene.config, SimpleNamespace(idx=np.zeros((1, k)))) < k  # compacted
+    t = CHUNK * float(scene.params.dt)
+    compacted = jaxsph.run(scene, t, None, chunk=CHUNK, progress=False)
+    every = jaxsph.run(scenes.hydrostatic(support_slots=1.0, **ARGS), t, None, chunk=CHUNK, progress=False)
+    for name in ("xi", "zeta", "u", "v", "p"):
+        a, b = np.asarray(getattr(compacted, name)), np.asarray(getattr(every, name))
+        assert np.max(np.abs(a - b)) <= 1e-7 * np.max(np.abs(b)), (name, np.max(np.abs(a - b)), np.max(np.abs(b)))
+    # without the lattice floor, 0.6 x 28 = 17 slots: fewer than an interior row's 20 pairs
+    monkeypatch.setattr(op, "support_slots", lambda k, f, h_over_d0: int(np.ceil(f * k)))
+    events = []
+    short = jaxsph.run(scenes.hydrostatic(support_slots=0.6, **ARGS), 0.02, None, chunk=CHUNK, progress=False,
+                       events=events)
+    assert int(short.status) == 0 and events and events[0]["overflow"] == ["support"]
+    assert all(b["capacity"] > a["capacity"] for a, b in zip(events, events[1:]))
 
 
 def test_forced_overflow_reallocates_or_stops(tmp_path, monkeypatch):

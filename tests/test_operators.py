@@ -153,6 +153,29 @@ def test_spread_guard_rejects_only_near_singular_laplacian_rows():
                                rtol=1e-14, atol=0)
 
 
+def test_compact_keeps_the_support_pairs_in_list_order():
+    """operators.compact: each row keeps exactly its pairs inside 2h, in the list's order, padding
+    after them; truncation is told by ``dropped``; the compacted stencils equal the full ones."""
+    x, y, _ = acc.jittered_lattice(12, 12, 1.0, 0.2, seed=4)
+    h, nbrs = 1.2, acc.lattice_neighbors(x, y, 1.4)  # a list reaching past the support 2h = 2.4
+    idx = np.asarray(nbrs.idx)
+    n = x.size
+    slots = int(np.ceil(0.75 * idx.shape[1]))  # below the list's width
+    assert slots < idx.shape[1]
+    cidx, count = (np.asarray(a) for a in op.compact(jnp.asarray(x), jnp.asarray(y), nbrs.idx, h, slots))
+    for i in range(n):
+        js = [j for j in idx[i] if j < n and np.hypot(x[j] - x[i], y[j] - y[i]) < 2 * h]
+        assert count[i] == len(js) and list(cidx[i, :len(js)]) == js and np.all(cidx[i, len(js):] == n)
+    full = op.pairs(jnp.asarray(x), jnp.asarray(y), jnp.ones(n), nbrs.idx, h)
+    comp = op.pairs(jnp.asarray(x), jnp.asarray(y), jnp.ones(n), nbrs.idx, h, slots=slots)
+    assert not bool(op.dropped(comp)) and bool(op.dropped(op.pairs(jnp.asarray(x), jnp.asarray(y), jnp.ones(n),
+                                                                  nbrs.idx, h, slots=int(count.max()) - 1)))
+    np.testing.assert_array_equal(np.asarray(comp.count), np.asarray(full.count))
+    phi = jnp.asarray(np.sin(x / 3) * y)
+    a, b = (op.sph2(p, op.corrected_kernel_gradient(p)).second(phi) for p in (full, comp))
+    np.testing.assert_allclose(np.asarray(b), np.asarray(a), rtol=1e-12, atol=1e-12)
+
+
 def test_differentiable_in_positions_and_values():
     x, y, vol = acc.jittered_lattice(10, 10, 1.0, 0.2, seed=3)
     phi, _, _ = acc.smooth_field(x / 5, y / 5)
