@@ -78,8 +78,8 @@ def sloshing_over_sill(d0, bed, gauge_x=(30.0, 36.0), amplitude=1.5, **config):
 def step_split(scene, steps: int) -> dict:
     """A step's cost and its split, one warm process: ``steps`` steps from the scene's initial
     state (compiling), ``steps`` more timed; then from the state reached, separately timed
-    (best of 3): the neighbor update (reuse) and rebuild, the operator set-up (pairs, corrected
-    gradient, second-derivative and transformed Laplacian stencils) and the first PPE solve;
+    (best of 3): the neighbor update (reuse) and rebuild, the operator set-up (pairs compacted
+    to the support slots, corrected gradient, second-derivative and transformed Laplacian stencils) and the first PPE solve;
     rest = step - update - set-up - PPE (re-projection solves fall in rest). Also PPE iterations,
     compile seconds and the peak RSS."""
     import resource
@@ -97,7 +97,7 @@ def step_split(scene, steps: int) -> dict:
 
     def setup(s, nb, params):
         vol = jax.numpy.full(s.xi.shape, config.d0**2, s.xi.dtype)
-        pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h)
+        pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h, slots=solver.pair_slots(config, nb))
         c = op.corrected_kernel_gradient(pr)
         g1 = op.first_order_gradient_stencil(pr, c)
         sec = (op.sph2(pr, c, max_spread=config.max_stencil_spread).second if config.scheme == "2nd-1st"

@@ -95,7 +95,7 @@ def run_pysph(py: Path, scheme: str, dx: float, tf: float, work: Path) -> dict:
     return dict(wall_s=wall, particles=grab("PARTICLES"), steps=grab("ITERATIONS"), tf=tf)
 
 
-def scene(dx: float, dt: float, ppe_precond: str, ppe_tol: float | None = None):
+def scene(dx: float, dt: float, ppe_precond: str, ppe_tol: float | None = None, support_slots: float | None = None):
     """PySPH's dam break as a jaxsph scene: column 1 x 2 m at the left wall of a 4 x 4 m tank."""
     import numpy as np
 
@@ -109,12 +109,14 @@ def scene(dx: float, dt: float, ppe_precond: str, ppe_tol: float | None = None):
     xi, zeta, kind = column_particles(TANK, TANK, dx, layers, lambda x: np.where(x < W_COLUMN, H_COLUMN, -np.inf),
                                       flat, stretch=False)
     config = tank_config(TANK, TANK, dx, layers, transform=False, adaptive_dt=True, ppe_precond=ppe_precond,
-                         **({} if ppe_tol is None else {"ppe_tol": ppe_tol}))
+                         **({} if ppe_tol is None else {"ppe_tol": ppe_tol}),
+                         **({} if support_slots is None else {"support_slots": support_slots}))
     params = Params(bathymetry=flat, nu=1e-6, alpha=50.0 * dt, gravity=G, rho0=RHO0, dt=dt)
     return Scene("pysph_dam_break", config, params, initial_state(xi, zeta, kind, "float64"), {"dx": dx}, "SI", 1.0, 0.1)
 
 
-def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, ppe_tol: float | None = None) -> dict:
+def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, ppe_tol: float | None = None,
+               support_slots: float | None = None) -> dict:
     """jaxsph.run (the driver: neighbor reallocation, error diagnosis) in chunks of 25 steps.
 
     us_per_particle_step: the median chunk that advanced 25 steps, compiled (neither the first call,
@@ -126,7 +128,7 @@ def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, ppe_tol: fl
 
     import jaxsph
 
-    sc = scene(dx, dt, ppe_precond, ppe_tol)
+    sc = scene(dx, dt, ppe_precond, ppe_tol, support_slots)
     n = int(sc.state.xi.size)
     timings, events, res = [], [], dict(particles=n)
     steps = 0
@@ -162,6 +164,9 @@ def main():
     ap.add_argument("--ppe-tols", type=float, nargs="+", default=[None],
                     help="jaxsph's Config.ppe_tol, each run in turn (default: the Config default, 1e-8); "
                          "results keyed <precond>_tol<T>")
+    ap.add_argument("--support-slots", type=float, nargs="+", default=[None],
+                    help="jaxsph's Config.support_slots, each run in turn (default: the Config default, 0.75); "
+                         "results keyed <precond>[_tol<T>]_slots<F>")
     ap.add_argument("--split", type=int, default=0, metavar="STEPS",
                     help="also split a jaxsph step's cost (common.step_split after 2 x STEPS steps from rest)")
     ap.add_argument("--skip-pysph", action="store_true", help="jaxsph only (the suite's smoke run)")
@@ -193,10 +198,11 @@ def main():
     keys = []
     for p in args.preconds:
         for tol in args.ppe_tols:
-            key = p if tol is None else f"{p}_tol{tol:g}"
-            out["jaxsph"][key] = run_jaxsph(args.dx, dt, args.t[1], p, tol)
-            keys.append(key)
-            print("jaxsph 2nd-1st", key, out["jaxsph"][key], flush=True)
+            for slots in args.support_slots:
+                key = p + ("" if tol is None else f"_tol{tol:g}") + ("" if slots is None else f"_slots{slots:g}")
+                out["jaxsph"][key] = run_jaxsph(args.dx, dt, args.t[1], p, tol, slots)
+                keys.append(key)
+                print("jaxsph 2nd-1st", key, out["jaxsph"][key], flush=True)
     if args.split:
         out["jaxsph_split"] = {p: step_split(scene(args.dx, dt, p), args.split) for p in args.preconds}
         print("jaxsph split", json.dumps(out["jaxsph_split"], indent=1), flush=True)
@@ -207,7 +213,8 @@ def main():
         overall_per_simulated_s=out["jaxsph"][p]["wall_s_per_simulated_s"] / out["pysph"][s]["wall_s_per_simulated_s"])
         for p in keys for s in out["pysph"] if "us_per_particle_step" in out["jaxsph"][p]}
     print(json.dumps(out["ratios"], indent=1))
-    tols = "".join(f"_tol{t:g}" for t in args.ppe_tols if t is not None)
+    tols = "".join(f"_tol{t:g}" for t in args.ppe_tols if t is not None) + "".join(
+        f"_slots{f:g}" for f in args.support_slots if f is not None)
     print(write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else "") + tols, out, args.results))
 
 
