@@ -1,0 +1,108 @@
+"""How much the multigrid's padded coarse levels cost: the PPE solve with the levels' capacities
+as the code sizes them against capacities of 1.25x the cells each level actually occupies.
+
+  python benchmarks/mg_capacity.py [--rounds 5] [--small]
+
+``multigrid.capacities`` sizes the levels statically from the particle count alone: level 1 keeps
+up to n / 2 cells (a film one cell deep), each coarser level half the one below (a parent of a
+film has 2 children). Water in bulk fills a 2 d0 cell with 4 particles and a parent with 4
+children, so most of those rows are padding that every V-cycle still multiplies. Here a scene's
+state is advanced to ``t`` with the driver, its first PPE of the next step captured, and the solve
+(multigrid-preconditioned BiCGSTAB, tolerance as configured) timed with both sets of capacities,
+alternated ``--rounds`` times in one process; the iterations and the solution's difference tell
+whether the tighter levels changed the preconditioner (cells past a capacity lose their coarse
+correction; the answer is the same either way, the true residual is checked). Scenes: PySPH's dam
+break (d0 = 1 cm, 23,618 particles, the speed target's scene) at 0.05 s, the paper's tank (d0 =
+0.5 cm, R = 6 cm) and the CADAM flume (d0 = 0.1 m, multigrid forced) at rest. Writes
+results/mg_capacity.json (``--small``: the d0 = 2.5 cm tank, the suite's smoke run).
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import write  # noqa: E402
+
+
+def measure(scene, t: float, rounds: int) -> dict:
+    import jax
+    import jax.numpy as jnp
+    import numpy as np
+
+    import jaxsph
+    from jaxsph import multigrid as mg
+    from jaxsph import solver
+    from jaxsph.driver import _allocate
+
+    config = scene.config
+    s = jaxsph.run(scene, t, None, chunk=25, progress=False) if t > 0 else scene.state
+    nb = _allocate(solver.search_for(config), s)
+    _, cap = jax.jit(lambda c, p: solver.make_step(config)(c, p, capture=True))((s, nb), scene.params)
+    ppe, g, n = cap["ppe"], solver.multigrid_cells(config), s.xi.shape[0]
+    diag = ppe.matrix.diagonal()[:, 0] + ppe.shift
+    diag = jnp.where(ppe.unknown & (diag != 0), diag, 1.0)
+    h = mg.setup(g, ppe.matrix, ppe.unknown, diag, s.xi, s.zeta)
+    occupied = [int(np.sum(np.any(np.asarray(c) != 0, axis=1))) for c in h.coef]
+    code = mg.capacities(g, n)
+    # the coarsest level is solved by a dense inverse of its whole (capacity) size: kept as is
+    tight = tuple(c if i == len(code) - 1 else min(c, max(mg.COARSEST, math.ceil(1.25 * o)))
+                  for i, (c, o) in enumerate(zip(code, occupied)))
+    solve, original, cases = solver.ppe_solver(config), mg.capacities, {}
+    try:
+        for name, caps in (("code", code), ("occupied x 1.25", tight)):
+            mg.capacities = lambda g_, n_, caps=caps: caps  # read when the solve is traced
+            fn = jax.jit(lambda p: solve(ppe, p, s.xi, s.zeta))
+            res, _ = jax.block_until_ready(fn(s.p))
+            cases[name] = dict(fn=fn, times=[], iterations=int(res.iterations), residual=float(res.residual),
+                               x=np.asarray(res.x))
+    finally:
+        mg.capacities = original
+    for _ in range(rounds):
+        for c in cases.values():
+            t0 = time.perf_counter()
+            jax.block_until_ready(c["fn"](s.p))
+            c["times"].append(time.perf_counter() - t0)
+    ref = cases["code"]["x"]
+    out = {name: dict(capacities=list(caps), ms_best=1e3 * min(c["times"]), ms_median=1e3 * float(np.median(c["times"])),
+                      iterations=c["iterations"], residual=c["residual"],
+                      x_difference=float(np.max(np.abs(c["x"] - ref)) / max(np.max(np.abs(ref)), 1e-300)))
+           for (name, c), caps in zip(cases.items(), (code, tight))}
+    return dict(particles=int(n), unknowns=int(ppe.unknown.sum()), t=t, occupied=occupied, variants=out,
+                ratio_best=out["occupied x 1.25"]["ms_best"] / out["code"]["ms_best"],
+                ratio_median=out["occupied x 1.25"]["ms_median"] / out["code"]["ms_median"])
+
+
+def main():
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    import pysph_compare
+    from jaxsph import scenes
+
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--small", action="store_true", help="the suite's smoke size")
+    ap.add_argument("--results", type=Path, default=None)
+    args = ap.parse_args()
+    force = lambda sc: sc._replace(config=dataclasses.replace(sc.config, ppe_precond="multigrid"))
+    if args.small:
+        cases = {"hydrostatic d0=2.5 cm R=6": (lambda: force(scenes.hydrostatic(rsin=6.0, d0=2.5)), 0.0)}
+    else:
+        cases = {"PySPH dam break d0=1 cm": (lambda: pysph_compare.scene(0.01, 1e-3, "multigrid"), 0.05),
+                 "hydrostatic d0=0.5 cm R=6": (lambda: force(scenes.hydrostatic(rsin=6.0, d0=0.5)), 0.0),
+                 "CADAM d0=0.1 m": (lambda: force(scenes.cadam_bump(d0=0.1)), 0.0)}
+    rows = []
+    for name, (make, t) in cases.items():
+        rows.append(dict(scene=name, **measure(make(), t, args.rounds)))
+        print(rows[-1], flush=True)
+    kw = {} if args.results is None else {"out_dir": args.results}
+    print(write("mg_capacity" + ("_small" if args.small else ""), {"rows": rows}, **kw))
+
+
+if __name__ == "__main__":
+    main()
