@@ -1,7 +1,7 @@
 """How much the multigrid's padded coarse levels cost: the PPE solve with the levels' capacities
 as the code sizes them against capacities of 1.25x the cells each level actually occupies.
 
-  python benchmarks/mg_capacity.py [--rounds 5] [--small]
+  python benchmarks/mg_capacity.py [--rounds 5] [--steps 10] [--small]
 
 ``multigrid.capacities`` sizes the levels statically from the particle count alone: level 1 keeps
 up to n / 2 cells (a film one cell deep), each coarser level half the one below (a parent of a
@@ -11,7 +11,9 @@ state is advanced to ``t`` with the driver, its first PPE of the next step captu
 (multigrid-preconditioned BiCGSTAB, tolerance as configured) timed with both sets of capacities,
 alternated ``--rounds`` times in one process; the iterations and the solution's difference tell
 whether the tighter levels changed the preconditioner (cells past a capacity lose their coarse
-correction; the answer is the same either way, the true residual is checked). Scenes: PySPH's dam
+correction; the answer is the same either way, the true residual is checked). Then the whole step
+from that state, chunks of ``--steps`` steps (``common.alternate``), with the static bound against
+the levels ``solver.size_multigrid`` gives them (what ``jaxsph.run`` does). Scenes: PySPH's dam
 break (d0 = 1 cm, 23,618 particles, the speed target's scene) at 0.05 s, the paper's tank (d0 =
 0.5 cm, R = 6 cm) and the CADAM flume (d0 = 0.1 m, multigrid forced) at rest. Writes
 results/mg_capacity.json (``--small``: the d0 = 2.5 cm tank, the suite's smoke run).
@@ -26,10 +28,10 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import write  # noqa: E402
+from common import alternate, write  # noqa: E402
 
 
-def measure(scene, t: float, rounds: int) -> dict:
+def measure(scene, t: float, rounds: int, step_chunk: int) -> dict:
     import jax
     import jax.numpy as jnp
     import numpy as np
@@ -67,12 +69,19 @@ def measure(scene, t: float, rounds: int) -> dict:
             t0 = time.perf_counter()
             jax.block_until_ready(c["fn"](s.p))
             c["times"].append(time.perf_counter() - t0)
+    # the whole step, side by side: the static bound against the driver's sizing (size_multigrid)
+    at = scene._replace(state=s)
+    steps = alternate({"code": at._replace(config=dataclasses.replace(config, multigrid_capacity=code)),
+                       "sized": at._replace(config=solver.size_multigrid(config, s, nb))}, step_chunk, rounds,
+                      slots=1.2)
     ref = cases["code"]["x"]
     out = {name: dict(capacities=list(caps), ms_best=1e3 * min(c["times"]), ms_median=1e3 * float(np.median(c["times"])),
                       iterations=c["iterations"], residual=c["residual"],
                       x_difference=float(np.max(np.abs(c["x"] - ref)) / max(np.max(np.abs(ref)), 1e-300)))
            for (name, c), caps in zip(cases.items(), (code, tight))}
     return dict(particles=int(n), unknowns=int(ppe.unknown.sum()), t=t, occupied=occupied, variants=out,
+                sized=list(solver.size_multigrid(config, s, nb).multigrid_capacity), step=steps,
+                step_ratio=steps["sized"]["ms_per_step"] / steps["code"]["ms_per_step"],
                 ratio_best=out["occupied x 1.25"]["ms_best"] / out["code"]["ms_best"],
                 ratio_median=out["occupied x 1.25"]["ms_median"] / out["code"]["ms_median"])
 
@@ -86,6 +95,7 @@ def main():
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--steps", type=int, default=10, help="steps of the timed chunks of the whole step")
     ap.add_argument("--small", action="store_true", help="the suite's smoke size")
     ap.add_argument("--results", type=Path, default=None)
     args = ap.parse_args()
@@ -98,7 +108,7 @@ def main():
                  "CADAM d0=0.1 m": (lambda: force(scenes.cadam_bump(d0=0.1)), 0.0)}
     rows = []
     for name, (make, t) in cases.items():
-        rows.append(dict(scene=name, **measure(make(), t, args.rounds)))
+        rows.append(dict(scene=name, **measure(make(), t, args.rounds, args.steps)))
         print(rows[-1], flush=True)
     kw = {} if args.results is None else {"out_dir": args.results}
     print(write("mg_capacity" + ("_small" if args.small else ""), {"rows": rows}, **kw))

@@ -144,7 +144,11 @@ class Config:
     where it takes Jacobi from 2,000 particles up, a failed solve is redone by ppe_solver
     preconditioned by the V-cycle (set up only then) instead of by ppe_fallback: a collapsing
     column 80 particles deep stalled Jacobi's BiCGSTAB and GMRES at 2e-5 where the V-cycle
-    converged in 21 iterations).
+    converged in 21 iterations). multigrid_capacity: the cells kept on each multigrid level
+    (``multigrid.capacities``; (), the default: a bound from the particle count, mostly padding
+    for water in bulk); ``jaxsph.run`` sets it to 1.25x the cells the state occupies
+    (``solver.size_multigrid``) and grows it when the water spreads; a cell past its level's
+    capacity only loses its coarse correction (a weaker preconditioner, never another answer).
     Stabilizers (METHOD.md §6), each switchable: xsph / xsph_eps (free-surface particles only);
     dynamic_stabilizer / ds_distance (x d0) / ds_kappa / ds_smooth / ds_mode: ds_smooth in [0, 1]
     is the width of a C1 onset of the push as a fraction of ds_distance (0, the default: the linear
@@ -219,6 +223,7 @@ class Config:
     ppe_maxiter: int = 2000
     ppe_fallback: str | None = "scipy_gmres"
     ppe_precond: str = "auto"
+    multigrid_capacity: tuple[int, ...] = ()
     xsph: bool = True
     xsph_eps: float = 0.01
     dynamic_stabilizer: bool = True
@@ -256,6 +261,10 @@ class Config:
             raise ValueError(f"Config.ppe_fallback must be None or one of {METHODS}, got {self.ppe_fallback!r}")
         if self.ppe_precond not in PRECONDS:
             raise ValueError(f"Config.ppe_precond must be one of {PRECONDS}, got {self.ppe_precond!r}")
+        if not (isinstance(self.multigrid_capacity, tuple)
+                and all(isinstance(c, (int, np.integer)) and c >= 1 for c in self.multigrid_capacity)):
+            raise ValueError(f"Config.multigrid_capacity must be a tuple of positive ints (cells per multigrid "
+                             f"level; (): the bound from the particle count), got {self.multigrid_capacity!r}")
         if not (np.isfinite(self.ds_smooth) and 0 <= self.ds_smooth <= 1):
             raise ValueError(f"Config.ds_smooth must be in [0, 1] (a fraction of ds_distance), got {self.ds_smooth!r}")
         if self.ds_mode not in DS_MODES:

@@ -22,7 +22,7 @@ from jax_md.partition import PartitionErrorCode as PEC
 from . import coordinates as co
 from . import io
 from . import state as st
-from .solver import search_for, simulate_jit, through_walls
+from .solver import search_for, simulate_jit, size_multigrid, through_walls
 
 
 class SimulationError(RuntimeError):
@@ -121,7 +121,9 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
       events: a list to which every neighbor-list reallocation is appended as a dict (``step``,
         ``call``: the index of the chunk call that overflowed, ``overflow``: "neighbors" and/or
         "cells", or "support" (the kernel-support slots), the new ``capacity`` and ``cells``);
-        the redone chunk call that follows compiles again (the list's shape changed).
+        the redone chunk call that follows compiles again (the list's shape changed); and every
+        growth of the multigrid levels (``overflow`` ["multigrid"], the new ``multigrid``
+        capacities, ``solver.size_multigrid``: the chunk is kept, the next one compiles again).
     Raises:
       SimulationError on NaN, PPE non-convergence, wall penetration, a particle leaving the box or
       an overflow that re-allocation cannot fix; the last good state is then the file's last
@@ -153,6 +155,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
         io.create(path, scene.name, {"parameters": scene.parameters, "config": dataclasses.asdict(config)},
                   scene.units, __version__, gauges=config.gauges)
         io.append(path, s, params.bathymetry, {}, nbrs.max_occupancy, nbrs.cell_list_capacity)
+    config = size_multigrid(config, s, nbrs)  # the multigrid levels at 1.25x the cells in use
     next_out = (math.floor(float(s.t) / every + 1e-9) + 1) * every
     fields = io.DIAGNOSTICS + (("gauges",) if config.gauges else ())
     pending = {k: [] for k in fields}
@@ -187,6 +190,12 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
         if status:
             _fail(path, s, params, pending, nbrs, status, failed=s1, blame=_culprits(config, search, params, s1, status))
         s, nbrs = s1, nb1
+        grown = size_multigrid(config, s, nbrs, margin=1.5)  # the water spread past a level's cells
+        if grown is not config:
+            if events is not None:
+                events.append(dict(step=int(s.step), call=calls - 1, overflow=["multigrid"],
+                                   multigrid=list(grown.multigrid_capacity)))
+            config = grown
         done = float(s.t) >= t_end - 1e-12
         if float(s.t) >= next_out - 1e-9 or done:
             if path is not None:

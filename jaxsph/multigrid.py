@@ -8,7 +8,8 @@ method only has to fix what the cycle leaves.
 Coarsening: the particles' computational positions (xi, zeta) are binned into square cells of
 2 d0 (level 1), then 4 d0, 8 d0, ... (each cell the union of 2 x 2 cells below it), fixed by the
 neighbor-search box, so every level has a static size; level 1 keeps only its occupied cells (at
-most ``capacity``), and so does every coarser level (``capacities``). The prolongation P is piecewise constant
+most ``capacity``), and so does every coarser level (``capacities``; the driver sizes them at 1.25x
+the cells the state occupies, ``sized``, and grows them when the water spreads). The prolongation P is piecewise constant
 (unsmoothed aggregation); the coarse operators are Galerkin products C = P^T (D^-1 A) P of the
 Jacobi-scaled system, stored as (cells, (2 r + 1)^2) stencils over neighboring cells; the
 coarsest level (<= ``COARSEST`` cells) is solved with a dense inverse. Smoother: weighted Jacobi,
@@ -23,6 +24,7 @@ to (the true residual is checked as before); its data are held out of differenti
 """
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import jax
@@ -42,7 +44,9 @@ class Grid(NamedTuple):
     """The static cell hierarchy: level-1 origin and cell size [length], and per coarse level
     (shape (nx, nz), neighbor stencil radius r, the neighbor cells (cells, (2r+1)^2) with the
     sentinel `cells` outside, the parent map (cells,) and the destination of each stencil entry
-    in the next level's flattened stencil, (cells * (2r+1)^2,), sentinel beyond its end)."""
+    in the next level's flattened stencil, (cells * (2r+1)^2,), sentinel beyond its end);
+    ``capacity``: the cells kept per level (``capacities``; () for the bound from the particle
+    count)."""
 
     lower: tuple[float, float]
     cell: float
@@ -51,6 +55,7 @@ class Grid(NamedTuple):
     nbr: tuple[np.ndarray, ...]
     parent: tuple[np.ndarray, ...]
     dest: tuple[np.ndarray, ...]
+    capacity: tuple[int, ...] = ()
 
 
 def _offsets(r):
@@ -143,13 +148,42 @@ def capacity(g: Grid, n: int) -> int:
 
 
 def capacities(g: Grid, n: int) -> tuple[int, ...]:
-    """M_l per level: M1 = ``capacity``, then half the level below (a parent has up to 4 children;
-    a film one cell deep gives 2), at least COARSEST, at most the whole grid. On PySPH's dam break
-    (23,618 particles, a box mostly air) the whole level-2 grid had 1,329 occupied cells of 11,021."""
+    """M_l per level: the grid's own ``capacity`` where it has one (``sized``), else the bound
+    from the particle count: M1 = ``capacity``, then half the level below (a parent has up to 4
+    children; a film one cell deep gives 2), at least COARSEST, at most the whole grid. The bound
+    is mostly padding for water in bulk (PySPH's dam break, 23,618 particles: 5,199 / 1,350 / 349
+    cells occupied on levels 1-3 against 11,809 / 5,905 / 2,808; benchmarks/mg_capacity.py)."""
+    if g.capacity:
+        return g.capacity
     out = [capacity(g, n)]
     for nx, nz in g.shapes[1:]:
         out.append(int(min(nx * nz, max(COARSEST, -(-out[-1] // 2)))))
     return tuple(out)
+
+
+def occupancy(g: Grid, xi, zeta, mask) -> tuple[int, ...]:
+    """The cells occupied on each level (NumPy, on the host) by the particles where ``mask``
+    (N,) bool, at computational positions xi, zeta (N,) [length]: level 1 bins them as ``setup``
+    does, each level above holds the parents of the one below."""
+    nx, nz = g.shapes[0]
+    xi, zeta, mask = np.asarray(xi), np.asarray(zeta), np.asarray(mask, bool)
+    cx = np.clip(np.floor((xi[mask] - g.lower[0]) / g.cell).astype(np.int64), 0, nx - 1)
+    cz = np.clip(np.floor((zeta[mask] - g.lower[1]) / g.cell).astype(np.int64), 0, nz - 1)
+    cells = np.unique(cx * nz + cz)
+    out = [int(cells.size)]
+    for parent in g.parent:
+        cells = np.unique(parent[cells])
+        out.append(int(cells.size))
+    return tuple(out)
+
+
+def sized(g: Grid, occupied, n: int, margin: float = 1.25) -> tuple[int, ...]:
+    """Capacities for ``occupied`` cells per level (``occupancy``): ``margin`` x each, at least
+    COARSEST, at most the bound from the particle count n; the coarsest level (a dense inverse of
+    its capacity) keeps the bound."""
+    bound = capacities(g._replace(capacity=()), n)
+    return tuple(b if i == len(bound) - 1 else int(min(b, max(COARSEST, math.ceil(margin * o))))
+                 for i, (b, o) in enumerate(zip(bound, occupied)))
 
 
 def _compact(full, n_full, m):

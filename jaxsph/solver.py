@@ -22,6 +22,8 @@ Features a scene switches off in ``Config`` are not traced at all.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -60,9 +62,39 @@ def reference_density(config: Config, rho0=1.0) -> float:
 
 
 def multigrid_cells(config: Config) -> mg.Grid:
-    """The multigrid cell hierarchy of a configuration (box, d0, the neighbor list's reach)."""
+    """The multigrid cell hierarchy of a configuration (box, d0, the neighbor list's reach; the
+    levels' capacities ``Config.multigrid_capacity``)."""
     reach = kernels.SUPPORT * config.h + config.skin * config.d0
-    return mg.grid(config.box_lower, config.box_upper, config.d0, reach)
+    g = mg.grid(config.box_lower, config.box_upper, config.d0, reach)
+    if config.multigrid_capacity and len(config.multigrid_capacity) != len(g.shapes):
+        raise ValueError(f"Config.multigrid_capacity must give one capacity per multigrid level ({len(g.shapes)} "
+                         f"here), got {config.multigrid_capacity!r}")
+    return g._replace(capacity=tuple(int(c) for c in config.multigrid_capacity))
+
+
+def size_multigrid(config: Config, state, nbrs, margin: float = 1.25) -> Config:
+    """``config`` with ``multigrid_capacity`` for ``state`` (host side, NumPy): ``margin`` x the
+    cells occupied on each level by the particles that can be PPE unknowns (every fluid particle,
+    and the wall particles with a fluid particle in their row of ``nbrs``); where ``config``
+    already has capacities, only the levels whose occupied cells exceed them grow (so that a
+    run recompiles only when its water has spread); unchanged where the PPE is
+    Jacobi-preconditioned first ("jacobi", or "auto" where ``multigrid.worthwhile`` is false). The
+    result changes only the preconditioner's padding, so a run gives the same answer to rounding
+    (benchmarks/mg_capacity.py: the dam-break solve 0.82x, CADAM's 0.60x)."""
+    if config.ppe_precond == "jacobi":
+        return config
+    g = multigrid_cells(config)
+    fluid = np.asarray(state.kind) == st.FLUID
+    if config.ppe_precond == "auto" and not mg.worthwhile(g, fluid.size):
+        return config  # Jacobi first (the V-cycle only rescues a failed solve): kept as it is
+    idx = np.asarray(nbrs.idx)
+    near = np.any(np.where(idx < fluid.size, fluid[np.minimum(idx, fluid.size - 1)], False), axis=1)
+    occupied = mg.occupancy(g, state.xi, state.zeta, fluid | near)
+    caps = mg.sized(g, occupied, fluid.size, margin)
+    if config.multigrid_capacity:
+        caps = tuple(old if o <= old else max(old, new)
+                     for old, o, new in zip(config.multigrid_capacity, occupied, caps))
+    return config if caps == config.multigrid_capacity else dataclasses.replace(config, multigrid_capacity=caps)
 
 
 def through_walls(config: Config, fluid, xi, zeta):

@@ -169,6 +169,34 @@ def test_support_slots_change_nothing_and_overflow_like_the_list(monkeypatch):
     assert all(b["capacity"] > a["capacity"] for a, b in zip(events, events[1:]))
 
 
+def test_multigrid_levels_sized_to_the_water_and_grown_when_it_spreads(monkeypatch):
+    """jaxsph.run sizes the multigrid levels at 1.25x the cells the water occupies
+    (solver.size_multigrid) and gives the run of the static bound (the padding rows are zeros);
+    when a chunk ends with more occupied cells than a level holds, the level grows (an event;
+    the chunk is kept) and the run goes on with the same answer."""
+    from jaxsph import multigrid as mg
+    from jaxsph import solver
+
+    scene = scenes.hydrostatic(ppe_precond="multigrid", **ARGS)
+    bound = mg.capacities(solver.multigrid_cells(scene.config), scene.state.xi.size)
+    nbrs = solver.search_for(scene.config).allocate(scene.state.xi, scene.state.zeta)
+    sized = solver.size_multigrid(scene.config, scene.state, nbrs).multigrid_capacity
+    assert sized[0] < bound[0] and sized[-1] == bound[-1]
+    t = 2 * CHUNK * float(scene.params.dt)
+    fixed = jaxsph.run(scenes.hydrostatic(ppe_precond="multigrid", multigrid_capacity=bound, **ARGS), t, None,
+                       chunk=CHUNK, progress=False)
+    events = []
+    real = mg.occupancy
+    spread = iter([0, 100])  # the start, then the first chunk's end: 100 more level-1 cells
+    monkeypatch.setattr(mg, "occupancy", lambda *a: (lambda o, k: (o[0] + k,) + o[1:])(real(*a), next(spread, 0)))
+    grown = jaxsph.run(scene, t, None, chunk=CHUNK, progress=False, events=events)
+    (event,) = events
+    assert event["overflow"] == ["multigrid"] and event["step"] == CHUNK and event["multigrid"][0] > sized[0]
+    for name in ("xi", "zeta", "u", "v", "p"):
+        a, b = np.asarray(getattr(grown, name)), np.asarray(getattr(fixed, name))
+        assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(b)), (name, np.max(np.abs(a - b)))
+
+
 def test_forced_overflow_reallocates_or_stops(tmp_path, monkeypatch):
     scene = scenes.hydrostatic(**ARGS)
     real = driver._allocate

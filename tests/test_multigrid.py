@@ -2,6 +2,8 @@
 
 The system is the 2nd-1st PPE of the wavy-bottom tank (R = 6 cm, d0 = 1.25 cm, three levels)
 one step in: fluid, wall and blended surface rows, non-symmetric."""
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -15,7 +17,7 @@ from jaxsph import pressure, scenes, solver
 def system():
     sc = scenes.hydrostatic(rsin=6.0, d0=1.25, ppe_precond="multigrid")  # "auto" would pick Jacobi here
     c, s = sc.config, sc.state
-    nbrs = solver.search_for(c).allocate(s.xi, s.zeta)
+    nbrs = nbrs0 = solver.search_for(c).allocate(s.xi, s.zeta)
     step = solver.make_step(c)
     (s1, nbrs), info = jax.jit(lambda cr, p: step(cr, p, capture=True))((s, nbrs), sc.params)
     ppe = info["ppe"]
@@ -23,7 +25,8 @@ def system():
     diag = ppe.matrix.diagonal()[:, 0] + ppe.shift
     diag = jnp.where(ppe.unknown & (diag != 0), diag, 1.0)
     h = mg.setup(g, ppe.matrix, ppe.unknown, diag, s.xi, s.zeta)
-    return dict(ppe=ppe, grid=g, hier=h, diag=diag, state=s, p=s1.p, iterations=int(info["ppe_iterations"]))
+    return dict(ppe=ppe, grid=g, hier=h, diag=diag, state=s, p=s1.p, iterations=int(info["ppe_iterations"]),
+                config=c, nbrs=nbrs0)
 
 
 def test_hierarchy_shapes_and_galerkin_coarse_operator(system):
@@ -49,6 +52,36 @@ def test_hierarchy_shapes_and_galerkin_coarse_operator(system):
     up = mg._apply(h.coef[0], h.nbr[0], jnp.pad(x2, (0, 1))[h.parent[0]])
     np.testing.assert_allclose(np.asarray(mg._apply(h.coef[1], h.nbr[1], x2)),
                                np.asarray(jax.ops.segment_sum(up, h.parent[0], m2 + 1)[:m2]), rtol=1e-11, atol=1e-11)
+
+
+def test_levels_sized_to_the_occupied_cells_give_the_same_preconditioner(system):
+    """multigrid.occupancy counts the cells each level of ``setup`` fills; capacities ``sized``
+    from it (1.25x, the coarsest level kept) hold every one, cut level 1's padding, and give the
+    V-cycle of the static bound to rounding (the padding rows are zeros). A capacity per level
+    is required, and only positive ints."""
+    ppe, g, h, s, diag = system["ppe"], system["grid"], system["hier"], system["state"], system["diag"]
+    n = s.xi.size
+    occupied = mg.occupancy(g, s.xi, s.zeta, ppe.unknown)
+    assert list(occupied) == [int(np.sum(np.any(np.asarray(c) != 0, axis=1))) for c in h.coef]
+    caps = mg.sized(g, occupied, n)
+    bound = mg.capacities(g, n)
+    assert all(o <= c <= b for o, c, b in zip(occupied, caps, bound)) and caps[0] < bound[0] and caps[-1] == bound[-1]
+    tight = g._replace(capacity=caps)
+    h2 = mg.setup(tight, ppe.matrix, ppe.unknown, diag, s.xi, s.zeta)
+    assert [c.shape[0] for c in h2.coef] == list(caps)
+    r = jnp.where(ppe.unknown, jax.random.normal(jax.random.PRNGKey(5), s.p.shape), 0.0)
+    a = pressure.matvec(ppe)
+    want = np.asarray(mg.preconditioner(g, h, a)(r))
+    np.testing.assert_allclose(np.asarray(mg.preconditioner(tight, h2, a)(r)), want, rtol=0, atol=1e-12 * np.abs(want).max())
+    config = system["config"]
+    assert solver.multigrid_cells(dataclasses.replace(config, multigrid_capacity=caps)).capacity == caps
+    with pytest.raises(ValueError, match="one capacity per multigrid level"):
+        solver.multigrid_cells(dataclasses.replace(config, multigrid_capacity=caps[:-1]))
+    with pytest.raises(ValueError, match="multigrid_capacity must be a tuple of positive ints"):
+        dataclasses.replace(config, multigrid_capacity=(0, 5, 5))
+    sized = solver.size_multigrid(config, s, system["nbrs"])  # every fluid particle and the walls next to them
+    assert all(o <= c for o, c in zip(occupied, sized.multigrid_capacity)) and sized.multigrid_capacity[0] < bound[0]
+    assert solver.size_multigrid(sized, s, system["nbrs"]) is sized  # nothing spread: kept as it is
 
 
 def test_preconditioned_solve_agrees_with_jacobi_in_far_fewer_iterations(system):

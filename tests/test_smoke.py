@@ -89,12 +89,14 @@ def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
     (row,) = json.loads((tmp_path / "support_slots_small.json").read_text())["rows"]
     grown = row["variants"]["grown 1.5x, compacted"]
     assert grown["status"] == 0 and grown["pair_slots"] < grown["list_slots"] and grown["p_difference"] < 1e-6
-    r = run(ROOT / "benchmarks" / "mg_capacity.py", "--small", "--rounds", "1", "--results", tmp_path)
+    r = run(ROOT / "benchmarks" / "mg_capacity.py", "--small", "--rounds", "1", "--steps", "2", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     (row,) = json.loads((tmp_path / "mg_capacity_small.json").read_text())["rows"]
     tight = row["variants"]["occupied x 1.25"]
     assert tight["capacities"][0] < row["variants"]["code"]["capacities"][0] and tight["x_difference"] < 1e-6
     assert tight["iterations"] == row["variants"]["code"]["iterations"] and row["occupied"][0] > 0
+    assert row["occupied"][0] <= row["sized"][0] < row["variants"]["code"]["capacities"][0]  # the driver's sizing
+    assert row["step"]["sized"]["status"] == 0 and row["step_ratio"] > 0
     r = run(ROOT / "benchmarks" / "pysph_compare.py", "--skip-pysph", "--dx", "0.1", "--t", "0.025", "0.05",
             "--preconds", "jacobi", "--split", "2", "--results", tmp_path)  # the jaxsph half (PySPH takes minutes to build)
     assert r.returncode == 0, r.stderr[-2000:]
