@@ -81,7 +81,8 @@ def step_split(scene, steps: int) -> dict:
     (best of 3): the neighbor update (reuse) and rebuild, the operator set-up (pairs compacted
     to the support slots, corrected gradient, second-derivative and transformed Laplacian stencils) and the first PPE solve;
     rest = step - update - set-up - PPE (re-projection solves fall in rest). Also PPE iterations,
-    compile seconds and the peak RSS."""
+    compile seconds and the peak RSS. The multigrid levels are sized as ``jaxsph.run`` sizes them
+    (``solver.size_multigrid`` on the initial state)."""
     import resource
 
     import jax
@@ -108,6 +109,7 @@ def step_split(scene, steps: int) -> dict:
     best = lambda fn, *a: timeit(fn, *a, repeats=3)[1]
     search = solver.search_for(config)
     nb = search.allocate(scene.state.xi, scene.state.zeta)
+    config = solver.size_multigrid(config, scene.state, nb)  # the multigrid levels jaxsph.run gives
     t0 = time.perf_counter()
     (s, nb), info = jax.block_until_ready(solver.simulate_jit(config, params, scene.state, nb, steps))
     first = time.perf_counter() - t0
