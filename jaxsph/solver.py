@@ -80,7 +80,7 @@ def size_multigrid(config: Config, state, nbrs, margin: float = 1.25) -> Config:
     run recompiles only when its water has spread); unchanged where the PPE is
     Jacobi-preconditioned first ("jacobi", or "auto" where ``multigrid.worthwhile`` is false). The
     result changes only the preconditioner's padding, so a run gives the same answer to rounding
-    (benchmarks/mg_capacity.py: the dam-break solve 0.82x, CADAM's 0.60x)."""
+    (benchmarks/mg_capacity.py: PySPH's dam-break solve 0.80x, its step 0.90x)."""
     if config.ppe_precond == "jacobi":
         return config
     g = multigrid_cells(config)
