@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import sys
 import time
 from pathlib import Path
@@ -33,7 +32,6 @@ from common import alternate, write  # noqa: E402
 
 def measure(scene, t: float, rounds: int, step_chunk: int) -> dict:
     import jax
-    import jax.numpy as jnp
     import numpy as np
 
     import jaxsph
@@ -46,41 +44,31 @@ def measure(scene, t: float, rounds: int, step_chunk: int) -> dict:
     nb = _allocate(solver.search_for(config), s)
     _, cap = jax.jit(lambda c, p: solver.make_step(config)(c, p, capture=True))((s, nb), scene.params)
     ppe, g, n = cap["ppe"], solver.multigrid_cells(config), s.xi.shape[0]
-    diag = ppe.matrix.diagonal()[:, 0] + ppe.shift
-    diag = jnp.where(ppe.unknown & (diag != 0), diag, 1.0)
-    h = mg.setup(g, ppe.matrix, ppe.unknown, diag, s.xi, s.zeta)
-    occupied = [int(np.sum(np.any(np.asarray(c) != 0, axis=1))) for c in h.coef]
-    code = mg.capacities(g, n)
-    # the coarsest level is solved by a dense inverse of its whole (capacity) size: kept as is
-    tight = tuple(c if i == len(code) - 1 else min(c, max(mg.COARSEST, math.ceil(1.25 * o)))
-                  for i, (c, o) in enumerate(zip(code, occupied)))
-    solve, original, cases = solver.ppe_solver(config), mg.capacities, {}
-    try:
-        for name, caps in (("code", code), ("occupied x 1.25", tight)):
-            mg.capacities = lambda g_, n_, caps=caps: caps  # read when the solve is traced
-            fn = jax.jit(lambda p: solve(ppe, p, s.xi, s.zeta))
-            res, _ = jax.block_until_ready(fn(s.p))
-            cases[name] = dict(fn=fn, times=[], iterations=int(res.iterations), residual=float(res.residual),
-                               x=np.asarray(res.x))
-    finally:
-        mg.capacities = original
+    occupied = list(mg.occupancy(g, s.xi, s.zeta, ppe.unknown))  # the cells of the PPE's unknowns
+    code, tight = mg.capacities(g, n), mg.sized(g, occupied, n)  # the coarsest level kept in both
+    cases = {}
+    for name, caps in (("code", code), ("occupied x 1.25", tight)):
+        solve = solver.ppe_solver(dataclasses.replace(config, multigrid_capacity=caps))
+        fn = jax.jit(lambda p, solve=solve: solve(ppe, p, s.xi, s.zeta))
+        res, _ = jax.block_until_ready(fn(s.p))
+        cases[name] = dict(fn=fn, times=[], iterations=int(res.iterations), residual=float(res.residual),
+                           x=np.asarray(res.x))
     for _ in range(rounds):
         for c in cases.values():
             t0 = time.perf_counter()
             jax.block_until_ready(c["fn"](s.p))
             c["times"].append(time.perf_counter() - t0)
     # the whole step, side by side: the static bound against the driver's sizing (size_multigrid)
-    at = scene._replace(state=s)
+    at, sized = scene._replace(state=s), solver.size_multigrid(config, s, nb)
     steps = alternate({"code": at._replace(config=dataclasses.replace(config, multigrid_capacity=code)),
-                       "sized": at._replace(config=solver.size_multigrid(config, s, nb))}, step_chunk, rounds,
-                      slots=1.2)
+                       "sized": at._replace(config=sized)}, step_chunk, rounds, slots=1.2)
     ref = cases["code"]["x"]
     out = {name: dict(capacities=list(caps), ms_best=1e3 * min(c["times"]), ms_median=1e3 * float(np.median(c["times"])),
                       iterations=c["iterations"], residual=c["residual"],
                       x_difference=float(np.max(np.abs(c["x"] - ref)) / max(np.max(np.abs(ref)), 1e-300)))
            for (name, c), caps in zip(cases.items(), (code, tight))}
     return dict(particles=int(n), unknowns=int(ppe.unknown.sum()), t=t, occupied=occupied, variants=out,
-                sized=list(solver.size_multigrid(config, s, nb).multigrid_capacity), step=steps,
+                sized=list(sized.multigrid_capacity), step=steps,
                 step_ratio=steps["sized"]["ms_per_step"] / steps["code"]["ms_per_step"],
                 ratio_best=out["occupied x 1.25"]["ms_best"] / out["code"]["ms_best"],
                 ratio_median=out["occupied x 1.25"]["ms_median"] / out["code"]["ms_median"])
