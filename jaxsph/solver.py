@@ -23,6 +23,7 @@ Features a scene switches off in ``Config`` are not traced at all.
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import jax
 import jax.numpy as jnp
@@ -61,11 +62,18 @@ def reference_density(config: Config, rho0=1.0) -> float:
         return float(rho0 * np.sum(np.asarray(kernels.w(jnp.asarray(r), config.h))) * config.d0**2)
 
 
+@functools.lru_cache(maxsize=8)
+def _grid(lower, upper, d0, reach) -> mg.Grid:
+    """``multigrid.grid``, built once per box (0.1 s on PySPH's dam break; the driver's
+    ``size_multigrid`` asks for it after every chunk)."""
+    return mg.grid(lower, upper, d0, reach)
+
+
 def multigrid_cells(config: Config) -> mg.Grid:
     """The multigrid cell hierarchy of a configuration (box, d0, the neighbor list's reach; the
     levels' capacities ``Config.multigrid_capacity``)."""
     reach = kernels.SUPPORT * config.h + config.skin * config.d0
-    g = mg.grid(config.box_lower, config.box_upper, config.d0, reach)
+    g = _grid(tuple(config.box_lower), tuple(config.box_upper), config.d0, reach)
     if config.multigrid_capacity and len(config.multigrid_capacity) != len(g.shapes):
         raise ValueError(f"Config.multigrid_capacity must give one capacity per multigrid level ({len(g.shapes)} "
                          f"here), got {config.multigrid_capacity!r}")
