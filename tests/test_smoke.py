@@ -195,3 +195,27 @@ def test_an_interrupted_benchmark_run_keeps_its_sidecar(tmp_path, monkeypatch):
         common.run_resumable(scenes.hydrostatic(d0=5.0), "cut", 0.1, tmp_path)
     side = json.loads((tmp_path / "cut.json").read_text())
     assert side["diagnosis"].startswith("interrupted") and side["wall_s"] >= 0
+
+
+def test_shallow_water_reference_is_well_balanced_and_arrives_with_ritter(tmp_path):
+    """benchmarks/shallow_water.py (the depth-averaged reference for CADAM): the pool at rest on
+    the bump's lee slope stays at rest until the bore comes (a wrong bed-slope balance moves it
+    at once), the frictionless front reaches G4 when Ritter's exact solution does, and the
+    flume's Manning friction delays it; the script writes its JSON and PNG."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import shallow_water as sw
+
+    from jaxsph.scenes.dambreak import ritter_arrival
+
+    runs = {n: sw.simulate(dx=0.02, manning=n, t_end=1.5) for n in (0.0, 0.0125)}
+    rec = {n: r[0] for n, r in runs.items()}
+    x, h, q = runs[0.0][1]
+    pool = x > sw.CREST  # the bore is still 8 m upstream of the crest at 1.5 s
+    assert float(abs(q[pool]).max()) < 1e-12 and float(abs(h[pool] + sw.bed(x[pool]) - sw.POOL)[h[pool] > 0].max()) < 1e-12
+    first = {n: sw.arrival_of(r["G4"]) for n, r in rec.items()}
+    exact = ritter_arrival(4.0, 0.02 * sw.H0, sw.G, sw.H0)
+    assert abs(first[0.0] - exact) < 0.05 * exact, (first, exact)
+    assert first[0.0125] > first[0.0] + 0.05, first
+    runs = sw.main(["--dx", "0.1", "--t-end", "2", "--results", str(tmp_path)])
+    assert (tmp_path / "shallow_water_cadam.json").exists() and (tmp_path / "shallow_water_cadam.png").exists()
+    assert {r["manning"] for r in runs} == {0.0, 0.0125}

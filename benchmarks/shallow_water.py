@@ -1,0 +1,151 @@
+"""A 1D shallow-water reference for the CADAM bump test: how much of the gap between jaxsph's
+records and the measured ones the experiment's bed friction explains.
+
+  python benchmarks/shallow_water.py [--dx 0.01 0.005] [--manning 0 0.0125] [--t-end 40]
+
+The depth-averaged model every shallow-water modeller runs on this flume (the data README gives
+their Manning n = 0.0125), with the same instantaneous gate, 2D-free physics and 0.02 H0 arrival
+threshold as ``cadam.py``: first-order finite volumes, HLL fluxes on Audusse's hydrostatic
+reconstruction (well balanced on the bump, depth >= 0), Manning friction
+-g n^2 |u| u / h^(4/3) implicit in u. n = 0 is the frictionless reference (at G4 and G10 it
+arrives where Ritter's solution does); n = 0.0125 is taken from the data README, not fitted.
+Writes results/shallow_water_cadam.json and .png (records of both n against the data).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import RESULTS, write  # noqa: E402
+from jaxsph import scenes  # noqa: E402
+from jaxsph.scenes.dambreak import CADAM_GAUGES, arrival_time, compare_gauge  # noqa: E402
+
+H0, G, LENGTH, GATE = 0.75, 9.81, 38.0, 15.5  # [m], [m/s^2], [m], [m]
+TOE, CREST, LEE, HEIGHT, POOL = 25.5, 28.5, 31.5, 0.40, 0.15  # the bump and the downstream pool [m]
+
+
+def bed(x):
+    """The CADAM bed elevation [m] at x (n,) [m]: the symmetric triangular bump, sharp kinks."""
+    return np.clip(HEIGHT * (1.0 - np.abs(x - CREST) / (CREST - TOE)), 0.0, None)
+
+
+def initial_depth(x, zb):
+    """Still reservoir (surface H0 up to the gate), dry bed to the crest, a pool at POOL beyond."""
+    return np.where(x <= GATE, H0, np.where(x > CREST, np.clip(POOL - zb, 0.0, None), 0.0))
+
+
+def _flux(h, u):
+    return np.stack([h * u, h * u * u + 0.5 * G * h * h])
+
+
+def simulate(dx=0.01, manning=0.0125, t_end=40.0, cfl=0.45, sample=0.02, dry=1e-6):
+    """Runs the flume; returns ({gauge: {"t": (m,) [s], "depth": (m,) [m]}} sampled every
+    ``sample`` s, the final (x, h, q)): per cell its centre x [m], depth h [m] and discharge
+    q = h u [m^2/s]; closed reflective walls at both ends.
+    """
+    x = (np.arange(int(round(LENGTH / dx))) + 0.5) * dx
+    zb = bed(x)
+    h = initial_depth(x, zb)
+    q = np.zeros_like(h)
+    cells = {n: int(gx / dx) for n, gx in CADAM_GAUGES}
+    rec = {n: ([0.0], [h[i]]) for n, i in cells.items()}
+    t, next_sample = 0.0, sample
+    while t < t_end - 1e-12:
+        u = np.where(h > dry, q / np.maximum(h, dry), 0.0)
+        speed = np.max(np.abs(u) + np.sqrt(G * h))
+        dt = min(cfl * dx / speed, next_sample - t)
+        # walls: mirror cells; interfaces 0..N between cells -1..N
+        hg, ug, zg = np.r_[h[0], h, h[-1]], np.r_[-u[0], u, -u[-1]], np.r_[zb[0], zb, zb[-1]]
+        zf = np.maximum(zg[:-1], zg[1:])  # Audusse's reconstruction at each interface
+        hl = np.clip(hg[:-1] + zg[:-1] - zf, 0.0, None)
+        hr = np.clip(hg[1:] + zg[1:] - zf, 0.0, None)
+        ul, ur = ug[:-1], ug[1:]
+        cl, cr = np.sqrt(G * hl), np.sqrt(G * hr)
+        sl = np.minimum(np.minimum(ul - cl, ur - cr), 0.0)
+        sr = np.maximum(np.maximum(ul + cl, ur + cr), 0.0)
+        fl, fr = _flux(hl, ul), _flux(hr, ur)
+        span = np.where(sr - sl > 0, sr - sl, 1.0)
+        f = np.where(sr - sl > 0, (sr * fl - sl * fr + sl * sr * (np.stack([hr, hr * ur]) - np.stack([hl, hl * ul]))) / span, 0.0)
+        # the reconstruction's pressure correction keeps the lake at rest
+        left = f[1, 1:] + 0.5 * G * (hg[1:-1] ** 2 - hl[1:] ** 2)  # interface i+1/2 seen from cell i
+        right = f[1, :-1] + 0.5 * G * (hg[1:-1] ** 2 - hr[:-1] ** 2)  # interface i-1/2 seen from cell i
+        h = np.clip(h - dt / dx * (f[0, 1:] - f[0, :-1]), 0.0, None)
+        q = q - dt / dx * (left - right)
+        wet = h > dry
+        u = np.where(wet, q / np.maximum(h, dry), 0.0)
+        if manning > 0:
+            hs = np.maximum(h, 1e-4)
+            u = u / (1.0 + dt * G * manning**2 * np.abs(u) / hs ** (4.0 / 3.0))
+        q = np.where(wet, h * u, 0.0)
+        t += dt
+        if t >= next_sample - 1e-12:
+            for n, i in cells.items():
+                rec[n][0].append(t)
+                rec[n][1].append(h[i])
+            next_sample += sample
+    return {n: {"t": np.array(a), "depth": np.array(b)} for n, (a, b) in rec.items()}, (x, h, q)
+
+
+def arrival_of(record, threshold=0.02 * H0) -> float:
+    """First time [s] a gauge record {"t", "depth"} rises ``threshold`` [m] above its start."""
+    return arrival_time(record["t"], record["depth"], threshold)
+
+
+def scores(records, data) -> dict:
+    """{gauge: compare_gauge(...)} against the measured records (nRMSE, arrival error)."""
+    return {n: compare_gauge(r["t"], r["depth"], data[n]["t"], data[n]["depth"], H0) for n, r in records.items() if n in data}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--dx", type=float, nargs="+", default=[0.02, 0.01, 0.005])
+    p.add_argument("--manning", type=float, nargs="+", default=[0.0, 0.0125])
+    p.add_argument("--t-end", type=float, default=40.0)
+    p.add_argument("--results", default=str(RESULTS))
+    p.add_argument("--plot", action=argparse.BooleanOptionalAction, default=True)
+    args = p.parse_args(argv)
+    data = scenes.cadam_data()
+    runs, finest = [], {}
+    for n in args.manning:
+        for dx in args.dx:
+            rec = simulate(dx=dx, manning=n, t_end=args.t_end)[0]
+            s = scores(rec, data)
+            runs.append({"manning": n, "dx": dx, "gauges": s,
+                         "mean_nrmse": float(np.mean([v["nrmse"] for v in s.values()]))})
+            finest[n] = rec
+            print(f"n = {n:g}, dx = {dx:g} m: mean nRMSE {runs[-1]['mean_nrmse']:.3f};",
+                  "  ".join(f"{g} {v['nrmse']:.3f} / {v['arrival_error']:+.0%} ({v['arrival_sim']:.2f} s)" for g, v in s.items()))
+    out = Path(args.results)
+    path = write("shallow_water_cadam", {"t_end": args.t_end, "h0": H0, "runs": runs}, out)
+    if args.plot:
+        plot(finest, data, out / "shallow_water_cadam.png", min(args.dx))
+    print(path)
+    return runs
+
+
+def plot(records, data, path, dx):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(data), 1, figsize=(8, 2.2 * len(data)), sharex=True)
+    for ax, (g, d) in zip(axes, data.items()):
+        ax.plot(d["t"], d["depth"], "k.", ms=2, label="measured (CADAM, digitized)")
+        for n, rec in records.items():
+            ax.plot(rec[g]["t"], rec[g]["depth"], lw=1, label=f"shallow water, Manning n = {n:g}")
+        ax.set_ylabel(f"{g} depth [m]")
+    axes[0].legend(fontsize=7)
+    axes[0].set_title(f"CADAM bump: 1D shallow water (dx = {dx:g} m) against the experiment")
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
