@@ -26,6 +26,7 @@ SURFACE_DEPTHS = ("kernel", "half_spacing")  # the depth of the free-surface Dir
 RELAXATION_TARGETS = ("lattice", "initial")  # the density the PPE's relaxation term aims at
 SURFACE_FRAMES = ("computational", "physical")  # where the free-surface flag's kernel ratio is read
 NORMAL_WALLS = ("all", "below")  # the wall ghosts the free-surface normal counts
+NEIGHBOR_BUILDS = ("packed", "jax-md")  # how a neighbor-list rebuild packs its pairs (jaxsph.neighbors)
 
 
 class Params(NamedTuple):
@@ -185,7 +186,9 @@ class Config:
     dt_min a floor below which the run stops.
     gauges: ((name, x), ...) water-level gauges recorded every step (jaxsph.gauges: a column
     integral of fluid volume under a 1D M4 kernel of smoothing length gauge_h d0 [x d0]).
-    skin: Verlet skin of the neighbor list (x d0). support_slots: the fraction of the list's
+    skin: Verlet skin of the neighbor list (x d0). neighbor_build: how a rebuild packs the pairs,
+    "packed" (``NeighborSearch.update``: jax-md's cell list, one flat scatter) or "jax-md" (its
+    own Dense rebuild, 2.5-4x slower); the same list either way. support_slots: the fraction of the list's
     slots per particle the step keeps, holding each particle's pairs inside the kernel support 2h
     (``operators.compact``; its other slots, padding and the skin's pairs, hold zero coefficients
     and cost in every stencil and PPE matvec), never fewer than 1.25 x a lattice particle's
@@ -245,6 +248,7 @@ class Config:
     gauges: tuple[tuple[str, float], ...] = ()
     gauge_h: float = 1.0
     skin: float = 0.3
+    neighbor_build: str = "packed"
     support_slots: float = 0.75
     dtype: str = "float64"
 
@@ -313,6 +317,8 @@ class Config:
             raise ValueError(f"Config.support_slots must be a fraction in (0, 1], got {self.support_slots!r}")
         if self.skin < 0:
             raise ValueError(f"Config.skin must be >= 0, got {self.skin!r}")
+        if self.neighbor_build not in NEIGHBOR_BUILDS:
+            raise ValueError(f"Config.neighbor_build must be one of {NEIGHBOR_BUILDS}, got {self.neighbor_build!r}")
         if self.ppe_maxiter < 1:
             raise ValueError(f"Config.ppe_maxiter must be >= 1, got {self.ppe_maxiter!r}")
 

@@ -32,6 +32,8 @@ class NeighborSearch:
       cutoff: interaction radius, 2h for the M4 kernel [length].
       skin: Verlet skin [length]; 0 rebuilds on every update.
       capacity_multiplier: spare capacity factor applied at allocation.
+      packed: rebuild with ``pack`` (default) or, False, with jax-md's own Dense rebuild (the
+        same list; kept for comparison, benchmarks/neighbor_rebuild.py).
     """
 
     lower: tuple[float, float]
@@ -39,6 +41,7 @@ class NeighborSearch:
     cutoff: float
     skin: float = 0.0
     capacity_multiplier: float = 1.25
+    packed: bool = True
     fns: Any = dataclasses.field(default=None, compare=False, hash=False, repr=False)
 
     def __post_init__(self):
@@ -71,8 +74,36 @@ class NeighborSearch:
         return self.fns.allocate(self._shifted(x, y), extra_capacity=extra_capacity)
 
     def update(self, x, y, nbrs: NeighborList) -> NeighborList:
-        """Reuses or rebuilds ``nbrs`` for new positions (jittable). x, y: (N,)."""
-        return self.fns.update(self._shifted(x, y), nbrs)
+        """Reuses or rebuilds ``nbrs`` for new positions (jittable). x, y: (N,).
+
+        A rebuild takes jax-md's cell list and gathers each particle's candidates from its 3 x 3
+        cells as jax-md does, but packs the pairs with one flat int32 scatter (``pack``): the
+        same list, element for element, 2.5-4x faster than jax-md's Dense rebuild on PySPH's dam
+        break (23,618 particles, 99 candidates a row), which rebuilds in most steps."""
+        if not self.packed or nbrs.cell_list_fn is None:  # (no cells: a box too small for them)
+            return self.fns.update(self._shifted(x, y), nbrs)
+        return jax.lax.cond(self.needs_rebuild(x, y, nbrs), self._rebuild, lambda p, nb: nb,
+                            self._shifted(x, y), nbrs)
+
+    def _rebuild(self, pos, nbrs: NeighborList) -> NeighborList:
+        """``nbrs`` rebuilt at shifted positions pos (N, 2): capacity unchanged, overflow flags
+        of the cell list and of the slots added to the list's error (sticky, as in jax-md)."""
+        cl = nbrs.cell_list_fn.update(pos, nbrs.cell_list_capacity)
+        n = pos.shape[0]
+        buf, cap = cl.id_buffer.shape[:2], cl.id_buffer.shape[2]
+        # the 3 x 3 cells around each particle's, hashed as jax-md hashes them (cells wrap, as
+        # in jax-md; the distance test drops the far side)
+        c = jnp.mod(cl.particle_cell_id[:, None, :] + jnp.asarray(partition._neighboring_cells_arr(2))[None],
+                    jnp.array(buf[::-1], jnp.int32))
+        cand = cl.id_buffer.reshape(-1, cap)[(c[..., 0] + c[..., 1] * buf[1]).reshape(-1)].reshape(n, -1)
+        cand = jnp.where(cand == jnp.arange(n, dtype=cand.dtype)[:, None], n, cand)
+        xp, yp = jnp.pad(pos[:, 0], (0, 1)), jnp.pad(pos[:, 1], (0, 1))
+        dx, dy = xp[cand] - pos[:, :1], yp[cand] - pos[:, 1:]
+        inside = (cand < n) & (dx * dx + dy * dy < (self.cutoff + self.skin) ** 2)
+        idx, count = pack(cand, inside, nbrs.idx.shape[1])
+        err = nbrs.error.update(partition.PEC.CELL_LIST_OVERFLOW, cl.did_buffer_overflow)
+        err = err.update(partition.PEC.NEIGHBOR_LIST_OVERFLOW, jnp.max(count) > nbrs.max_occupancy)
+        return dataclasses.replace(nbrs, idx=idx.astype(nbrs.idx.dtype), reference_position=pos, error=err)
 
     def needs_rebuild(self, x, y, nbrs: NeighborList):
         """True where ``update`` will rebuild: some particle moved more than skin / 2."""
@@ -83,6 +114,20 @@ class NeighborSearch:
         """(N,) bool: particles outside the box (the cell list cannot place them)."""
         return ((x < self.lower[0]) | (x >= self.upper[0])
                 | (y < self.lower[1]) | (y >= self.upper[1]))
+
+
+def pack(cand, keep, k: int):
+    """(idx (N, k), count (N,)): each row's kept candidates (cand (N, C) int, keep (N, C) bool)
+    moved to the front in row order, padding N after them; count before truncation to k.
+
+    One scatter with flat int32 indices, the dropped entries sent out of bounds (mode "drop"):
+    on a (23,618, 99) candidate table 30 ms against 58 for the same scatter with (row, rank)
+    index pairs, and 270 for a batched searchsorted gather."""
+    n = cand.shape[0]
+    rank = jnp.cumsum(keep.astype(jnp.int32), axis=1) - 1
+    flat = jnp.where(keep & (rank < k), jnp.arange(n, dtype=jnp.int32)[:, None] * k + rank, n * k)
+    out = jnp.full(n * k, n, cand.dtype).at[flat.reshape(-1)].set(cand.reshape(-1), mode="drop")
+    return out.reshape(n, k), rank[:, -1] + 1
 
 
 def overflowed(nbrs: NeighborList):

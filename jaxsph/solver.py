@@ -43,7 +43,7 @@ from .neighbors import NeighborSearch, overflowed, pair_mask
 def search_for(config: Config) -> NeighborSearch:
     """The neighbor search a configuration implies (cutoff 2h, skin in units of d0)."""
     return NeighborSearch(config.box_lower, config.box_upper, kernels.SUPPORT * config.h,
-                          skin=config.skin * config.d0)
+                          skin=config.skin * config.d0, packed=config.neighbor_build == "packed")
 
 
 def pair_slots(config: Config, nbrs) -> int | None:

@@ -67,3 +67,31 @@ def test_outside_box_and_bad_config():
         NeighborSearch((0.0, 0.0), (1.0, 1.0), -1.0)
     with pytest.raises(ValueError, match="upper > lower"):
         NeighborSearch((0.0, 0.0), (0.0, 1.0), 0.1)
+
+
+JAXMD = NeighborSearch((0.0, 0.0), (12.0, 10.0), CUT, skin=0.3, packed=False)
+
+
+@pytest.mark.parametrize("case", ["fits", "slots", "cells"])
+def test_packed_rebuild_is_jax_mds_list_element_for_element(case):
+    """The packed rebuild (the default) against jax-md's own Dense rebuild: the same idx, slot for
+    slot, the same reference positions and the same overflow bits, for a rebuild that fits, one
+    with too few slots per particle (10) and one whose cells overflow (a cluster)."""
+    import dataclasses
+
+    x, y = cloud(4)
+    nbrs = SEARCH.allocate(x, y)
+    if case == "slots":
+        nbrs = dataclasses.replace(nbrs, idx=nbrs.idx[:, :10], max_occupancy=10)
+    rng = np.random.default_rng(5)
+    x2, y2 = x + rng.uniform(-0.3, 0.3, x.size), y + rng.uniform(-0.3, 0.3, x.size)
+    if case == "cells":
+        x2[:150] = 6.0 + 0.3 * (x2[:150] - 6.0) / 6.0
+        y2[:150] = 5.0 + 0.3 * (y2[:150] - 5.0) / 5.0
+    assert bool(SEARCH.needs_rebuild(x2, y2, nbrs))
+    a, b = update(x2, y2, nbrs), jax.jit(JAXMD.update)(x2, y2, nbrs)
+    np.testing.assert_array_equal(np.asarray(a.idx), np.asarray(b.idx))
+    np.testing.assert_array_equal(np.asarray(a.reference_position), np.asarray(b.reference_position))
+    assert int(a.error.code) == int(b.error.code) and bool(overflowed(a)) == (case != "fits")
+    if case == "fits":
+        assert list_pairs(a) == brute_force_pairs(x2, y2, CUT + SEARCH.skin)
