@@ -1,13 +1,18 @@
 """Operator benchmark: time per particle of the neighbor list, SPH(2) set-up and stencils.
 
 For each N and dtype: a jittered lattice (0.1 d0), h = 1.2 d0, cutoff 2h, skin 0.3 d0.
-  neighbors_rebuild   one jitted jax-md update that rebuilds the list (skin 0, particles moved)
+  neighbors_rebuild   one jitted update that rebuilds the list (skin 0, particles moved; the
+                      default packed rebuild, neighbors.pack)
+  neighbors_rebuild_jaxmd  the same with jax-md's own Dense rebuild (the same list)
   neighbors_reuse     one jitted update inside the skin (displacement check only)
   walk_rebuilds       rebuilds counted over 100 steps of a random walk of 0.02 d0 per step
   sph2_setup          pairs + first-order correction + SPH(2) stencils (the geometric set-up)
   stencil_sph2        applying the (N, K, 3) second-derivative stencil to one field
   stencil_laplacian   applying the scalar transformed-Laplacian stencil (one PPE matvec)
   recompute_sph2      pairs + set-up + one application (what a stencil application avoids)
+  inverses_closed     determinants and inverses of N 2 x 2 and N 3 x 3 matrices in closed form
+                      (operators.det_adjugate, what the set-up's guards use)
+  inverses_lapack     the same with jnp.linalg.det and inv (LAPACK's batched LU)
 Compile time (first call minus steady state) is reported separately. Results go to
 benchmarks/results/operators.json and operators.png; the table in benchmarks/README.md is made
 from them.
@@ -87,6 +92,8 @@ def bench(n, dtype, repeats):
     up_skin, up_bare = jax.jit(skin.update), jax.jit(bare.update)
     f, t = timeit(up_bare, x2, y, nb_bare, repeats=repeats)
     res["neighbors_rebuild"], res["compile_neighbors"] = t, f - t
+    jaxmd = NeighborSearch(lower, upper, 2 * H, skin=0.0, packed=False)
+    res["neighbors_rebuild_jaxmd"] = timeit(jax.jit(jaxmd.update), x2, y, nb_bare, repeats=repeats)[1]
     f, t = timeit(up_skin, x2, y, nb_skin, repeats=repeats)
     res["neighbors_reuse"] = t
     res["capacity_k"] = int(nb_skin.idx.shape[1])
@@ -111,11 +118,24 @@ def bench(n, dtype, repeats):
     res["stencil_laplacian"] = t
     f, t = timeit(recompute, x, y, vol, idx, h, phi, repeats=repeats)
     res["recompute_sph2"] = t
+    m2, m3 = (cast(rng.standard_normal((n, k, k)) + 2 * np.eye(k)) for k in (2, 3))
+    res["inverses_closed"] = timeit(inverses_closed, m2, m3, repeats=repeats)[1]
+    res["inverses_lapack"] = timeit(inverses_lapack, m2, m3, repeats=repeats)[1]
     return res
 
 
-KEYS = ("neighbors_rebuild", "neighbors_reuse", "sph2_setup", "stencil_sph2", "stencil_laplacian",
-        "recompute_sph2")
+@jax.jit
+def inverses_closed(m2, m3):
+    return [(d, a / d[:, None, None]) for d, a in map(op.det_adjugate, (m2, m3))]
+
+
+@jax.jit
+def inverses_lapack(m2, m3):
+    return [(jnp.linalg.det(m), jnp.linalg.inv(m)) for m in (m2, m3)]
+
+
+KEYS = ("neighbors_rebuild", "neighbors_rebuild_jaxmd", "neighbors_reuse", "sph2_setup", "stencil_sph2",
+        "stencil_laplacian", "recompute_sph2", "inverses_closed", "inverses_lapack")
 
 
 def table(rows):

@@ -25,7 +25,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import kernels
-from .neighbors import NeighborSearch, box_around, pair_mask
+from .neighbors import NeighborSearch, box_around, pack, pair_mask
 
 # Guard defaults (METHOD.md §2.3 "Safeguards"): a correction matrix is used only where the
 # particle has at least MIN_NEIGHBORS neighbors and the matrix is well conditioned.
@@ -97,16 +97,11 @@ def compact(x, y, idx, h, slots: int):
     dx = jnp.where(mask, x[idx] - x[:, None], 0.0)
     dy = jnp.where(mask, y[idx] - y[:, None], 0.0)
     inside = mask & (dx * dx + dy * dy < (kernels.SUPPORT * h) ** 2)
-    count = jnp.sum(inside, axis=1)
-    n = idx.shape[0]
     if slots >= idx.shape[1]:
-        return jnp.where(inside, idx, n), count
+        return jnp.where(inside, idx, idx.shape[0]), jnp.sum(inside, axis=1)
     # each kept pair's slot is its rank among the row's pairs inside 2h (a scatter: 8x cheaper
-    # than a stable argsort of the row here); the rest go to a spare column that is cut off
-    rank = jnp.cumsum(inside, axis=1) - 1
-    rank = jnp.where(inside & (rank < slots), rank, slots)
-    out = jnp.full((n, slots + 1), n, idx.dtype).at[jnp.arange(n)[:, None], rank].set(idx)
-    return out[:, :slots], count
+    # than a stable argsort of the row here)
+    return pack(idx, inside, slots)
 
 
 def pairs(x, y, volume, idx, h, slots: int | None = None) -> Pairs:
@@ -181,6 +176,25 @@ def monaghan_pressure_gradient(p: Pairs, pressure, rho, mass):
 
 
 # ----------------------------------------------------------------------------- guards
+def det_adjugate(a):
+    """(det (N,), adjugate (N, n, n)) of (N, n, n) matrices, n = 2 or 3, in closed form
+    (cofactors; A^-1 = adj / det): elementwise over N, where LAPACK's batched LU is a loop of
+    tiny calls (23,618 3 x 3 matrices: det and inverse 0.3 ms against 9.9 ms, reverse mode 4 ms
+    against 19 ms on this project's 2-core CPU)."""
+    n = a.shape[-1]
+    if n == 2:
+        det = a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] * a[:, 1, 0]
+        return det, jnp.stack([jnp.stack([a[:, 1, 1], -a[:, 0, 1]], -1),
+                               jnp.stack([-a[:, 1, 0], a[:, 0, 0]], -1)], -2)
+    if n != 3:
+        raise ValueError(f"det_adjugate: matrices must be 2 x 2 or 3 x 3, got {n} x {n}")
+    e = lambda i, j: a[:, i % 3, j % 3]
+    # cofactor C_ij = a_(i+1)(j+1) a_(i+2)(j+2) - a_(i+1)(j+2) a_(i+2)(j+1) (indices mod 3)
+    cof = [[e(i + 1, j + 1) * e(i + 2, j + 2) - e(i + 1, j + 2) * e(i + 2, j + 1) for j in range(3)] for i in range(3)]
+    det = a[:, 0, 0] * cof[0][0] + a[:, 0, 1] * cof[0][1] + a[:, 0, 2] * cof[0][2]
+    return det, jnp.stack([jnp.stack([cof[j][i] for j in range(3)], -1) for i in range(3)], -2)  # adj = C^T
+
+
 def _guarded_inverse(a, count, min_neighbors, max_cond):
     """Batched inverse of (N, n, n) matrices with a validity mask, never NaN.
 
@@ -193,13 +207,14 @@ def _guarded_inverse(a, count, min_neighbors, max_cond):
     eye = jnp.eye(n, dtype=a.dtype)
     norm2 = jnp.sum(a * a, axis=(-2, -1))
     norm = jnp.where(norm2 > 0, jnp.sqrt(jnp.where(norm2 > 0, norm2, 1.0)), 0.0)  # NaN-free at 0
-    det = jnp.linalg.det(a)
+    det = det_adjugate(a)[0]
     # relative determinant: 1 for a scaled rotation, 0 for a singular matrix
     scale = jnp.where(norm > 0, norm / np.sqrt(n), 1.0)
     rdet = jnp.abs(det) / scale**n
     usable = (count >= min_neighbors) & (rdet > 1e-12) & jnp.isfinite(norm)
     a_safe = jnp.where(usable[:, None, None], a, eye)
-    inv = jnp.linalg.inv(a_safe)
+    det_safe, adj = det_adjugate(a_safe)
+    inv = adj / det_safe[:, None, None]
     cond = norm * jnp.sqrt(jnp.sum(inv * inv, axis=(-2, -1)))
     ok = usable & (cond < max_cond)
     return jnp.where(ok[:, None, None], inv, eye), ok, jnp.where(usable, cond, jnp.inf)

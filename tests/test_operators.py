@@ -235,3 +235,17 @@ def test_float32_accuracy_cost(report):
     report(f"float32 cost, quadratic on 24x24 jittered lattice (|phi| <= 1.3e3): SPH(2) max error "
            f"{e32['sph2'][0]:.2g} interior / {e32['sph2'][1]:.2g} truncated (float64: {e64['sph2'][0]:.2g} / "
            f"{e64['sph2'][1]:.2g}); 2nd-order gradient {e32['gradient_2nd'][0]:.2g} / {e32['gradient_2nd'][1]:.2g}")
+
+
+@pytest.mark.parametrize("n", [2, 3])
+def test_closed_form_inverse_matches_lapack_and_its_gradient(n):
+    """op.det_adjugate (the guards' 2 x 2 and 3 x 3 inverses in closed form) against
+    jnp.linalg: determinant, inverse and the reverse-mode derivative of the inverse."""
+    a = jnp.asarray(np.random.default_rng(n).standard_normal((50, n, n)) + 2.0 * np.eye(n))
+    det, adj = op.det_adjugate(a)
+    np.testing.assert_allclose(det, jnp.linalg.det(a), rtol=1e-12)
+    np.testing.assert_allclose(adj / det[:, None, None], jnp.linalg.inv(a), rtol=1e-10, atol=1e-12)
+    w = jnp.asarray(np.random.default_rng(9).standard_normal((50, n, n)))
+    f = lambda inv: lambda m: jnp.sum(w * inv(m))
+    g_closed = jax.grad(f(lambda m: (lambda d, j: j / d[:, None, None])(*op.det_adjugate(m))))(a)
+    np.testing.assert_allclose(g_closed, jax.grad(f(jnp.linalg.inv))(a), rtol=1e-9, atol=1e-10)
