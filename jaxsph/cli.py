@@ -5,12 +5,38 @@
   jaxsph info FILE.h5            summarize an output file (how far it ran, diagnostics, gauges)
   jaxsph demo                    the hydrostatic tank at small size, both schemes (the main job)
   jaxsph accuracy                print the operator accuracy table on jittered lattices
+
+``run`` and ``demo`` keep JAX's compiled programs on disk (``compilation_cache``), so that running
+a scene again at the same size does not compile it again.
 """
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
+
+
+def compilation_cache() -> str | None:
+    """Turns on JAX's persistent compilation cache for this process and returns its folder:
+    $JAXSPH_CACHE, else $XDG_CACHE_HOME/jaxsph/xla (~/.cache/jaxsph/xla); JAXSPH_CACHE=off (or
+    empty) leaves it off, and a JAX_COMPILATION_CACHE_DIR already set is JAX's own (left as it
+    is). JAX keys the programs on their code, flags and the jax version, so a changed scene size
+    or solver option compiles afresh (parameters such as nu or alpha are traced: no compile)."""
+    if os.environ.get("JAX_COMPILATION_CACHE_DIR"):
+        return os.environ["JAX_COMPILATION_CACHE_DIR"]
+    default = os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "jaxsph", "xla")
+    path = os.environ.get("JAXSPH_CACHE", default)
+    if path.strip().lower() in ("", "off"):
+        return None
+    import jax
+
+    jax.config.update("jax_compilation_cache_dir", path)
+    # every program (the scene set-up's small ones too: a rerun of CADAM at d0 = 0.15 m for 0.3 s
+    # took 16 s against 34 s cold, where keeping only the step's compile saved 10 s), at most 2 GiB
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    jax.config.update("jax_compilation_cache_max_size", 2 * 1024**3)
+    return path
 
 
 def demo(args) -> int:
@@ -265,6 +291,8 @@ def main(argv=None) -> int:
         if args.command != "run" or any(r.startswith("-") for r in rest):
             parser.error(f"unrecognized arguments: {' '.join(rest)}")
         args.assignments = list(args.assignments) + rest
+    if args.command in ("run", "demo"):
+        compilation_cache()
     return {"demo": demo, "accuracy": accuracy, "run": run_scene, "scenes": list_scenes, "info": info}[args.command](args)
 
 

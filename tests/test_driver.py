@@ -366,3 +366,32 @@ def test_steps_after_an_error_are_skipped_not_computed():
     np.testing.assert_array_equal(np.asarray(info["ppe_iterations"]), 0)
     np.testing.assert_array_equal(np.asarray(s1.xi), np.asarray(bad.xi))
     assert int(s1.step) == int(bad.step)
+
+
+def test_command_line_keeps_compiled_programs_on_disk(tmp_path, monkeypatch):
+    """cli.compilation_cache: $JAXSPH_CACHE (or ~/.cache/jaxsph/xla) becomes JAX's persistent
+    cache, JAXSPH_CACHE=off leaves it off, and a JAX_COMPILATION_CACHE_DIR already set wins."""
+    import jax
+
+    from jaxsph import cli
+
+    keys = ("jax_compilation_cache_dir", "jax_persistent_cache_min_compile_time_secs", "jax_compilation_cache_max_size")
+    saved = {k: getattr(jax.config, k) for k in keys}
+    try:
+        monkeypatch.delenv("JAX_COMPILATION_CACHE_DIR", raising=False)
+        monkeypatch.setenv("JAXSPH_CACHE", str(tmp_path / "xla"))
+        assert cli.compilation_cache() == str(tmp_path / "xla") == jax.config.jax_compilation_cache_dir
+        assert jax.config.jax_persistent_cache_min_compile_time_secs == 0.0
+        monkeypatch.delenv("JAXSPH_CACHE")
+        monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "home"))
+        assert cli.compilation_cache() == str(tmp_path / "home" / "jaxsph" / "xla")
+        for off in ("off", ""):
+            jax.config.update("jax_compilation_cache_dir", None)
+            monkeypatch.setenv("JAXSPH_CACHE", off)
+            assert cli.compilation_cache() is None and jax.config.jax_compilation_cache_dir is None
+        monkeypatch.setenv("JAX_COMPILATION_CACHE_DIR", str(tmp_path / "own"))
+        monkeypatch.setenv("JAXSPH_CACHE", str(tmp_path / "xla"))
+        assert cli.compilation_cache() == str(tmp_path / "own") and jax.config.jax_compilation_cache_dir is None
+    finally:
+        for k, v in saved.items():
+            jax.config.update(k, v)

@@ -219,3 +219,14 @@ def test_shallow_water_reference_is_well_balanced_and_arrives_with_ritter(tmp_pa
     runs = sw.main(["--dx", "0.1", "--t-end", "2", "--results", str(tmp_path)])
     assert (tmp_path / "shallow_water_cadam.json").exists() and (tmp_path / "shallow_water_cadam.png").exists()
     assert {r["manning"] for r in runs} == {0.0, 0.0125}
+
+
+def test_neighbor_rebuild_benchmark_smoke(tmp_path):
+    """benchmarks/neighbor_rebuild.py at tiny size: the packed and jax-md rebuilds give the same
+    list and the same steps (pressure bitwise equal), and the script writes its JSON."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "neighbor_rebuild.py"), "--small", "--steps", "5",
+                        "--rounds", "1", "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    row = json.loads((tmp_path / "neighbor_rebuild_small.json").read_text())["rows"][0]
+    assert row["same_list"] and row["p_difference"] == 0.0
+    assert all(b["status"] == 0 and b["rebuild_ms"] > 0 for b in row["builds"].values())
