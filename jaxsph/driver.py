@@ -17,12 +17,14 @@ from pathlib import Path
 import jax
 import jax.numpy as jnp
 import numpy as np
-from jax_md.partition import PartitionErrorCode as PEC
 
 from . import coordinates as co
 from . import io
 from . import state as st
+from ._jaxmd import partition
 from .solver import search_for, simulate_jit, size_multigrid, through_walls
+
+PEC = partition.PartitionErrorCode
 
 
 class SimulationError(RuntimeError):

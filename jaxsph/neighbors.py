@@ -18,7 +18,7 @@ from typing import Any
 import jax
 import jax.numpy as jnp
 import numpy as np
-from jax_md import partition, space
+from ._jaxmd import partition, space
 
 NeighborList = partition.NeighborList
 

@@ -95,3 +95,18 @@ def test_packed_rebuild_is_jax_mds_list_element_for_element(case):
     assert int(a.error.code) == int(b.error.code) and bool(overflowed(a)) == (case != "fits")
     if case == "fits":
         assert list_pairs(a) == brute_force_pairs(x2, y2, CUT + SEARCH.skin)
+
+
+def test_jaxsph_imports_only_the_cell_lists_of_jax_md():
+    """jaxsph._jaxmd: a fresh ``import jaxsph`` loads jax_md.partition and space, not the rest of
+    jax-md (8-11 s here); ``import jax_md`` after it still reaches every submodule, lazily."""
+    import subprocess
+    import sys
+
+    code = ("import sys, jaxsph\n"
+            "assert not {'jax_md.energy', 'jax_md.rigid_body', 'jax_md.nn'} & set(sys.modules), sorted(sys.modules)\n"
+            "import jax_md\n"
+            "assert jax_md.partition.neighbor_list is not None and callable(jax_md.smap.pair)\n"
+            "assert 'jax_md.smap' in sys.modules and not hasattr(jax_md, 'no_such_module')\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
