@@ -32,10 +32,9 @@ def compilation_cache() -> str | None:
     import jax
 
     jax.config.update("jax_compilation_cache_dir", path)
-    # every program (the scene set-up's small ones too: a rerun of CADAM at d0 = 0.15 m for 0.3 s
-    # took 16 s against 34 s cold, where keeping only the step's compile saved 10 s), at most 2 GiB
+    # every program, the scene set-up's small ones too (no size cap: JAX needs the filelock
+    # package for one; the folder can be deleted at any time)
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
-    jax.config.update("jax_compilation_cache_max_size", 2 * 1024**3)
     return path
 
 

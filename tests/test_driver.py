@@ -375,13 +375,21 @@ def test_command_line_keeps_compiled_programs_on_disk(tmp_path, monkeypatch):
 
     from jaxsph import cli
 
-    keys = ("jax_compilation_cache_dir", "jax_persistent_cache_min_compile_time_secs", "jax_compilation_cache_max_size")
+    keys = ("jax_compilation_cache_dir", "jax_persistent_cache_min_compile_time_secs")
     saved = {k: getattr(jax.config, k) for k in keys}
     try:
         monkeypatch.delenv("JAX_COMPILATION_CACHE_DIR", raising=False)
         monkeypatch.setenv("JAXSPH_CACHE", str(tmp_path / "xla"))
         assert cli.compilation_cache() == str(tmp_path / "xla") == jax.config.jax_compilation_cache_dir
         assert jax.config.jax_persistent_cache_min_compile_time_secs == 0.0
+        r = subprocess.run([sys.executable, "-c", "import os, jax, jax.numpy as jnp\n"
+                            "from jaxsph import cli\n"
+                            "cli.compilation_cache()\n"
+                            "jax.jit(lambda x: jnp.sin(x) * 2)(jnp.ones(3)).block_until_ready()\n"
+                            "assert os.listdir(os.environ['JAXSPH_CACHE']), 'nothing cached'\n"],
+                           capture_output=True, text=True, timeout=300,
+                           env={k: v for k, v in os.environ.items() if k != "JAX_COMPILATION_CACHE_DIR"})
+        assert r.returncode == 0 and "Error" not in r.stderr, r.stderr[-2000:]
         monkeypatch.delenv("JAXSPH_CACHE")
         monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "home"))
         assert cli.compilation_cache() == str(tmp_path / "home" / "jaxsph" / "xla")
