@@ -5,7 +5,8 @@ coordinates (the bottom-fitted transformation), krylov, pressure (the PPE), stab
 solver (the step and the pure time loop), driver (chunks, output, resume), io (HDF5), scenes.
 
 Importing jaxsph enables float64 in JAX (``jax_enable_x64``): accuracy runs and the PPE need it;
-float32 runs ask for it per scene (``dtype="float32"``).
+float32 runs ask for it per scene (``dtype="float32"``). ``jaxsph.compilation_cache()`` keeps
+compiled programs on disk, as ``jaxsph run`` does (call it first in a notebook).
 """
 import jax
 
@@ -13,6 +14,7 @@ jax.config.update("jax_enable_x64", True)
 
 from . import accuracy, bathymetry, coordinates, kernels, krylov, neighbors, operators  # noqa: E402
 from . import pressure, scenes, solver, stabilization, state  # noqa: E402
+from .cli import compilation_cache  # noqa: E402
 from .config import LONG_STEP, STILL_WATER, Config, Params  # noqa: E402
 from .driver import SimulationError, run  # noqa: E402
 from .operators import second_derivatives  # noqa: E402
@@ -23,4 +25,4 @@ __version__ = "0.1.0"
 
 __all__ = ["accuracy", "bathymetry", "coordinates", "kernels", "krylov", "neighbors", "operators",
            "pressure", "scenes", "solver", "stabilization", "state", "Config", "Params", "State", "STILL_WATER", "LONG_STEP",
-           "SimulationError", "run", "simulate", "second_derivatives", "__version__"]
+           "SimulationError", "run", "simulate", "compilation_cache", "second_derivatives", "__version__"]
