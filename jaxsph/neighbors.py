@@ -124,7 +124,9 @@ def pack(cand, keep, k: int):
     on a (23,618, 99) candidate table 30 ms against 58 for the same scatter with (row, rank)
     index pairs, and 270 for a batched searchsorted gather."""
     n = cand.shape[0]
-    rank = jnp.cumsum(keep.astype(jnp.int32), axis=1) - 1
+    # the prefix sum as a work-efficient scan: 2-4x faster than jnp.cumsum (a reduce-window)
+    # on a (23,618, 41-99) table on this project's 2-core CPU
+    rank = jax.lax.associative_scan(jnp.add, keep.astype(jnp.int32), axis=1) - 1
     flat = jnp.where(keep & (rank < k), jnp.arange(n, dtype=jnp.int32)[:, None] * k + rank, n * k)
     out = jnp.full(n * k, n, cand.dtype).at[flat.reshape(-1)].set(cand.reshape(-1), mode="drop")
     return out.reshape(n, k), rank[:, -1] + 1
