@@ -22,6 +22,10 @@ from ._jaxmd import partition, space
 
 NeighborList = partition.NeighborList
 
+# the 3 x 3 cell offsets (dx, dy) in jax-md's order (partition._neighboring_cells_arr(2)), so that
+# a rebuild lists the candidates, hence the pairs, in jax-md's order
+SHIFTS = np.stack(np.meshgrid(np.arange(-1, 2), np.arange(-1, 2), indexing="ij"), -1).reshape(-1, 2).astype(np.int32)
+
 
 @dataclasses.dataclass(frozen=True)
 class NeighborSearch:
@@ -93,8 +97,7 @@ class NeighborSearch:
         buf, cap = cl.id_buffer.shape[:2], cl.id_buffer.shape[2]
         # the 3 x 3 cells around each particle's, hashed as jax-md hashes them (cells wrap, as
         # in jax-md; the distance test drops the far side)
-        c = jnp.mod(cl.particle_cell_id[:, None, :] + jnp.asarray(partition._neighboring_cells_arr(2))[None],
-                    jnp.array(buf[::-1], jnp.int32))
+        c = jnp.mod(cl.particle_cell_id[:, None, :] + jnp.asarray(SHIFTS)[None], jnp.array(buf[::-1], jnp.int32))
         cand = cl.id_buffer.reshape(-1, cap)[(c[..., 0] + c[..., 1] * buf[1]).reshape(-1)].reshape(n, -1)
         cand = jnp.where(cand == jnp.arange(n, dtype=cand.dtype)[:, None], n, cand)
         xp, yp = jnp.pad(pos[:, 0], (0, 1)), jnp.pad(pos[:, 1], (0, 1))
@@ -120,14 +123,15 @@ def pack(cand, keep, k: int):
     """(idx (N, k), count (N,)): each row's kept candidates (cand (N, C) int, keep (N, C) bool)
     moved to the front in row order, padding N after them; count before truncation to k.
 
-    One scatter with flat int32 indices, the dropped entries sent out of bounds (mode "drop"):
+    One scatter with flat int32 indices (int64 past 2^31 entries), the dropped entries sent out of bounds (mode "drop"):
     on a (23,618, 99) candidate table 30 ms against 58 for the same scatter with (row, rank)
     index pairs, and 270 for a batched searchsorted gather."""
     n = cand.shape[0]
+    itype = jnp.int32 if n * (k + 1) < 2**31 else jnp.int64  # flat indices
     # the prefix sum as a work-efficient scan: 2-4x faster than jnp.cumsum (a reduce-window)
     # on a (23,618, 41-99) table on this project's 2-core CPU
-    rank = jax.lax.associative_scan(jnp.add, keep.astype(jnp.int32), axis=1) - 1
-    flat = jnp.where(keep & (rank < k), jnp.arange(n, dtype=jnp.int32)[:, None] * k + rank, n * k)
+    rank = jax.lax.associative_scan(jnp.add, keep.astype(itype), axis=1) - 1
+    flat = jnp.where(keep & (rank < k), jnp.arange(n, dtype=itype)[:, None] * k + rank, n * k)
     out = jnp.full(n * k, n, cand.dtype).at[flat.reshape(-1)].set(cand.reshape(-1), mode="drop")
     return out.reshape(n, k), rank[:, -1] + 1
 
