@@ -2,6 +2,7 @@
 records and the measured ones the experiment's bed friction explains.
 
   python benchmarks/shallow_water.py [--dx 0.01 0.005] [--manning 0 0.0125] [--t-end 40]
+                                     [--overlay RUN.h5 ...]   # jaxsph runs' gauges on the plot
 
 The depth-averaged model every shallow-water modeller runs on this flume (the data README gives
 their Manning n = 0.0125), with the same instantaneous gate, 2D-free physics and 0.02 H0 arrival
@@ -107,6 +108,8 @@ def main(argv=None):
     p.add_argument("--t-end", type=float, default=40.0)
     p.add_argument("--results", default=str(RESULTS))
     p.add_argument("--plot", action=argparse.BooleanOptionalAction, default=True)
+    p.add_argument("--overlay", nargs="*", default=[], metavar="RUN.h5",
+                   help="jaxsph runs of cadam_bump whose gauge records the plot shows too")
     args = p.parse_args(argv)
     data = scenes.cadam_data()
     runs, finest = [], {}
@@ -122,12 +125,17 @@ def main(argv=None):
     out = Path(args.results)
     path = write("shallow_water_cadam", {"t_end": args.t_end, "h0": H0, "runs": runs}, out)
     if args.plot:
-        plot(finest, data, out / "shallow_water_cadam.png", min(args.dx))
+        from jaxsph import io
+
+        runs_sph = {Path(f).stem: io.read_gauges(f) for f in args.overlay}
+        plot(finest, data, out / "shallow_water_cadam.png", min(args.dx), runs_sph)
     print(path)
     return runs
 
 
-def plot(records, data, path, dx):
+def plot(records, data, path, dx, sph=None):
+    """The measured records, the shallow-water records per Manning n and, from ``sph``
+    ({label: io.read_gauges(...)}), jaxsph's, one panel per gauge; PNG at path."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -138,6 +146,8 @@ def plot(records, data, path, dx):
         ax.plot(d["t"], d["depth"], "k.", ms=2, label="measured (CADAM, digitized)")
         for n, rec in records.items():
             ax.plot(rec[g]["t"], rec[g]["depth"], lw=1, label=f"shallow water, Manning n = {n:g}")
+        for label, rec in (sph or {}).items():
+            ax.plot(rec[g]["t"], rec[g]["depth"], lw=0.7, label=f"jaxsph {label}")
         ax.set_ylabel(f"{g} depth [m]")
     axes[0].legend(fontsize=7)
     axes[0].set_title(f"CADAM bump: 1D shallow water (dx = {dx:g} m) against the experiment")
