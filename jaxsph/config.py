@@ -188,7 +188,7 @@ class Config:
     integral of fluid volume under a 1D M4 kernel of smoothing length gauge_h d0 [x d0]).
     skin: Verlet skin of the neighbor list (x d0). neighbor_build: how a rebuild packs the pairs,
     "packed" (``NeighborSearch.update``: jax-md's cell list, one flat scatter) or "jax-md" (its
-    own Dense rebuild, 2.5-4x slower); the same list either way. support_slots: the fraction of the list's
+    own Dense rebuild, 2.2-2.6x slower on the dam breaks); the same list either way. support_slots: the fraction of the list's
     slots per particle the step keeps, holding each particle's pairs inside the kernel support 2h
     (``operators.compact``; its other slots, padding and the skin's pairs, hold zero coefficients
     and cost in every stencil and PPE matvec), never fewer than 1.25 x a lattice particle's

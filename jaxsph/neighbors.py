@@ -82,8 +82,9 @@ class NeighborSearch:
 
         A rebuild takes jax-md's cell list and gathers each particle's candidates from its 3 x 3
         cells as jax-md does, but packs the pairs with one flat int32 scatter (``pack``): the
-        same list, element for element, 2.5-4x faster than jax-md's Dense rebuild on PySPH's dam
-        break (23,618 particles, 99 candidates a row), which rebuilds in most steps."""
+        same list, element for element, in 0.39-0.47x the time of jax-md's Dense rebuild on PySPH's
+        dam break (23,618 particles, 99 candidates a row, a rebuild in every step) and CADAM
+        (benchmarks/neighbor_rebuild.py)."""
         if not self.packed or nbrs.cell_list_fn is None:  # (no cells: a box too small for them)
             return self.fns.update(self._shifted(x, y), nbrs)
         return jax.lax.cond(self.needs_rebuild(x, y, nbrs), self._rebuild, lambda p, nb: nb,
