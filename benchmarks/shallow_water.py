@@ -21,11 +21,12 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from cadam import GATE, H0, G, gauge_scores  # noqa: E402
 from common import RESULTS, write  # noqa: E402
 from jaxsph import scenes  # noqa: E402
-from jaxsph.scenes.dambreak import CADAM_GAUGES, arrival_time, compare_gauge  # noqa: E402
+from jaxsph.scenes.dambreak import CADAM_GAUGES, arrival_time  # noqa: E402
 
-H0, G, LENGTH, GATE = 0.75, 9.81, 38.0, 15.5  # [m], [m/s^2], [m], [m]
+LENGTH = 38.0  # the flume [m]
 TOE, CREST, LEE, HEIGHT, POOL = 25.5, 28.5, 31.5, 0.40, 0.15  # the bump and the downstream pool [m]
 
 
@@ -96,11 +97,6 @@ def arrival_of(record, threshold=0.02 * H0) -> float:
     return arrival_time(record["t"], record["depth"], threshold)
 
 
-def scores(records, data) -> dict:
-    """{gauge: compare_gauge(...)} against the measured records (nRMSE, arrival error)."""
-    return {n: compare_gauge(r["t"], r["depth"], data[n]["t"], data[n]["depth"], H0) for n, r in records.items() if n in data}
-
-
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--dx", type=float, nargs="+", default=[0.02, 0.01, 0.005])
@@ -116,7 +112,7 @@ def main(argv=None):
     for n in args.manning:
         for dx in args.dx:
             rec = simulate(dx=dx, manning=n, t_end=args.t_end)[0]
-            s = scores(rec, data)
+            s = gauge_scores(rec, data)  # the same scoring as cadam.py's
             runs.append({"manning": n, "dx": dx, "gauges": s,
                          "mean_nrmse": float(np.mean([v["nrmse"] for v in s.values()]))})
             finest[n] = rec
