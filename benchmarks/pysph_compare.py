@@ -95,8 +95,9 @@ def run_pysph(py: Path, scheme: str, dx: float, tf: float, work: Path) -> dict:
     return dict(wall_s=wall, particles=grab("PARTICLES"), steps=grab("ITERATIONS"), tf=tf)
 
 
-def scene(dx: float, dt: float, ppe_precond: str, ppe_tol: float | None = None, support_slots: float | None = None):
-    """PySPH's dam break as a jaxsph scene: column 1 x 2 m at the left wall of a 4 x 4 m tank."""
+def scene(dx: float, dt: float, ppe_precond: str, **config):
+    """PySPH's dam break as a jaxsph scene: column 1 x 2 m at the left wall of a 4 x 4 m tank;
+    config: Config overrides (None values left at the default)."""
     import numpy as np
 
     from jaxsph import bathymetry as bm
@@ -109,14 +110,12 @@ def scene(dx: float, dt: float, ppe_precond: str, ppe_tol: float | None = None, 
     xi, zeta, kind = column_particles(TANK, TANK, dx, layers, lambda x: np.where(x < W_COLUMN, H_COLUMN, -np.inf),
                                       flat, stretch=False)
     config = tank_config(TANK, TANK, dx, layers, transform=False, adaptive_dt=True, ppe_precond=ppe_precond,
-                         **({} if ppe_tol is None else {"ppe_tol": ppe_tol}),
-                         **({} if support_slots is None else {"support_slots": support_slots}))
+                         **{k: v for k, v in config.items() if v is not None})
     params = Params(bathymetry=flat, nu=1e-6, alpha=50.0 * dt, gravity=G, rho0=RHO0, dt=dt)
     return Scene("pysph_dam_break", config, params, initial_state(xi, zeta, kind, "float64"), {"dx": dx}, "SI", 1.0, 0.1)
 
 
-def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, ppe_tol: float | None = None,
-               support_slots: float | None = None) -> dict:
+def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, **config) -> dict:
     """jaxsph.run (the driver: neighbor reallocation, error diagnosis) in chunks of 25 steps.
 
     us_per_particle_step: the median chunk that advanced 25 steps, compiled (neither the first call,
@@ -128,7 +127,7 @@ def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, ppe_tol: fl
 
     import jaxsph
 
-    sc = scene(dx, dt, ppe_precond, ppe_tol, support_slots)
+    sc = scene(dx, dt, ppe_precond, **config)
     n = int(sc.state.xi.size)
     timings, events, res = [], [], dict(particles=n)
     steps = 0
@@ -167,6 +166,9 @@ def main():
     ap.add_argument("--support-slots", type=float, nargs="+", default=[None],
                     help="jaxsph's Config.support_slots, each run in turn (default: the Config default, 0.75); "
                          "results keyed <precond>[_tol<T>]_slots<F>")
+    ap.add_argument("--ppe-precisions", nargs="+", default=[None], choices=("float64", "refined"),
+                    help="jaxsph's Config.ppe_precision, each run in turn (default: the Config default); "
+                         "results keyed <precond>[_tol<T>][_slots<F>]_<precision>")
     ap.add_argument("--split", type=int, default=0, metavar="STEPS",
                     help="also split a jaxsph step's cost (common.step_split after 2 x STEPS steps from rest)")
     ap.add_argument("--skip-pysph", action="store_true", help="jaxsph only (the suite's smoke run)")
@@ -199,12 +201,16 @@ def main():
     for p in args.preconds:
         for tol in args.ppe_tols:
             for slots in args.support_slots:
-                key = p + ("" if tol is None else f"_tol{tol:g}") + ("" if slots is None else f"_slots{slots:g}")
-                out["jaxsph"][key] = run_jaxsph(args.dx, dt, args.t[1], p, tol, slots)
-                keys.append(key)
-                print("jaxsph 2nd-1st", key, out["jaxsph"][key], flush=True)
+                for prec in args.ppe_precisions:
+                    key = p + ("" if tol is None else f"_tol{tol:g}") + ("" if slots is None else f"_slots{slots:g}") + (
+                        "" if prec is None else f"_{prec}")
+                    out["jaxsph"][key] = run_jaxsph(args.dx, dt, args.t[1], p, ppe_tol=tol, support_slots=slots,
+                                                    ppe_precision=prec)
+                    keys.append(key)
+                    print("jaxsph 2nd-1st", key, out["jaxsph"][key], flush=True)
     if args.split:
-        out["jaxsph_split"] = {p: step_split(scene(args.dx, dt, p), args.split) for p in args.preconds}
+        out["jaxsph_split"] = {p + ("" if prec is None else f"_{prec}"): step_split(
+            scene(args.dx, dt, p, ppe_precision=prec), args.split) for p in args.preconds for prec in args.ppe_precisions}
         print("jaxsph split", json.dumps(out["jaxsph_split"], indent=1), flush=True)
     out["ratios"] = {f"jaxsph_{p}_over_pysph_{s}": dict(
         per_particle_step=out["jaxsph"][p]["us_per_particle_step"] / out["pysph"][s]["us_per_particle_step"],
@@ -214,7 +220,8 @@ def main():
         for p in keys for s in out["pysph"] if "us_per_particle_step" in out["jaxsph"][p]}
     print(json.dumps(out["ratios"], indent=1))
     tols = "".join(f"_tol{t:g}" for t in args.ppe_tols if t is not None) + "".join(
-        f"_slots{f:g}" for f in args.support_slots if f is not None)
+        f"_slots{f:g}" for f in args.support_slots if f is not None) + "".join(
+        f"_{q}" for q in args.ppe_precisions if q is not None)
     print(write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else "") + tols, out, args.results))
 
 

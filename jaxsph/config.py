@@ -21,6 +21,7 @@ SCHEMES = ("2nd-1st", "0th-0th")  # paper Table 1
 DTYPES = ("float64", "float32")
 DS_MODES = ("velocity", "contact")  # where the dynamic stabilizer's correction goes
 PRECONDS = ("auto", "multigrid", "jacobi")  # PPE preconditioners (jaxsph.multigrid, the diagonal)
+PPE_PRECISIONS = ("float64", "refined")  # pressure.PRECISIONS
 WALL_VSTARS = ("gravity", "zero")  # the wall particles' predicted velocity in <div v*>
 SURFACE_DEPTHS = ("kernel", "half_spacing")  # the depth of the free-surface Dirichlet value (jaxsph.pressure)
 RELAXATION_TARGETS = ("lattice", "initial")  # the density the PPE's relaxation term aims at
@@ -150,6 +151,10 @@ class Config:
     for water in bulk); ``jaxsph.run`` sets it to 1.25x the cells the state occupies
     (``solver.size_multigrid``) and grows it when the water spreads; a cell past its level's
     capacity only loses its coarse correction (a weaker preconditioner, never another answer).
+    ppe_precision: "float64" (the Krylov method and its preconditioner) or "refined" (float32
+    Krylov solves to ppe_inner_tol, float32-preconditioned, inside float64 iterative refinement,
+    ``krylov.refine``); the true residual is float64 and held to ppe_tol in both
+    (``pressure.solve``), and a failed solve's retry is float64.
     Stabilizers (METHOD.md §6), each switchable: xsph / xsph_eps (free-surface particles only);
     dynamic_stabilizer / ds_distance (x d0) / ds_kappa / ds_smooth / ds_mode: ds_smooth in [0, 1]
     is the width of a C1 onset of the push as a fraction of ds_distance (0, the default: the linear
@@ -226,6 +231,8 @@ class Config:
     ppe_maxiter: int = 2000
     ppe_fallback: str | None = "scipy_gmres"
     ppe_precond: str = "auto"
+    ppe_precision: str = "float64"
+    ppe_inner_tol: float = 1e-4
     multigrid_capacity: tuple[int, ...] = ()
     xsph: bool = True
     xsph_eps: float = 0.01
@@ -265,6 +272,13 @@ class Config:
             raise ValueError(f"Config.ppe_fallback must be None or one of {METHODS}, got {self.ppe_fallback!r}")
         if self.ppe_precond not in PRECONDS:
             raise ValueError(f"Config.ppe_precond must be one of {PRECONDS}, got {self.ppe_precond!r}")
+        if self.ppe_precision not in PPE_PRECISIONS:
+            raise ValueError(f"Config.ppe_precision must be one of {PPE_PRECISIONS}, got {self.ppe_precision!r}")
+        if self.ppe_precision == "refined" and self.ppe_solver not in ("bicgstab", "cg"):
+            raise ValueError(f"Config.ppe_precision 'refined' needs ppe_solver 'bicgstab' or 'cg', "
+                             f"got {self.ppe_solver!r}")
+        if not 0 < self.ppe_inner_tol < 1:
+            raise ValueError(f"Config.ppe_inner_tol must be in (0, 1), got {self.ppe_inner_tol!r}")
         if not (isinstance(self.multigrid_capacity, tuple)
                 and all(isinstance(c, (int, np.integer)) and c >= 1 for c in self.multigrid_capacity)):
             raise ValueError(f"Config.multigrid_capacity must be a tuple of positive ints (cells per multigrid "

@@ -13,6 +13,11 @@
 * "scipy_bicgstab", "scipy_gmres", "scipy_cg": jax.scipy.sparse.linalg itself (iterations
   reported as -1).
 
+With ``low`` (a float32 copy of the operator and of its preconditioner), "bicgstab" and "cg" run
+as mixed-precision iterative refinement (``refine``): float32 Krylov solves for the correction,
+the residual and the solution in float64, so the answer reaches the float64 tolerance while most
+of the work is done in float32 (a float32 solve alone stalls at a true residual of 1e-3 to 1e-2).
+
 Every result carries the true residual, recomputed from the returned x, so a solve that has not
 converged is detected, never silently accepted.
 """
@@ -92,32 +97,91 @@ def _cg(a, b, x0, m, tol, maxiter):
     return x, k
 
 
-def _implicit(kernel, matvec, b, x0, precond, precond_t, tol, maxiter, symmetric):
-    """Wraps a Krylov kernel in custom_linear_solve (implicit differentiation)."""
+class Low(NamedTuple):
+    """The float32 side of a refined solve: ``matvec`` and ``precond`` (float32 (n,) -> (n,)),
+    ``precond_t`` (M^T; None: M), and the relative tolerance of each inner solve."""
+
+    matvec: object
+    precond: object
+    precond_t: object = None
+    inner_tol: float = 1e-4
+
+
+REFINEMENTS = 10  # float32 corrections at most per refined solve
+
+
+def refine(kernel, a, b, x0, a_low, m_low, tol, inner_tol, maxiter):
+    """Mixed-precision iterative refinement: x <- x + |r| K(r / |r|) with r = b - A x in float64
+    and K a float32 ``kernel`` solve (matvec ``a_low``, preconditioner ``m_low``) to the relative
+    tolerance max(inner_tol, tol |b| / (2 |r|)) (the last correction is not over-solved), until
+    |r| <= tol |b|, ``maxiter`` inner iterations in all, REFINEMENTS corrections, or a correction
+    that does not lower |r| (it is then not taken). Returns (x, inner iterations)."""
+    low = jnp.float32
+    bn = jnp.linalg.norm(b)
+    goal = tol * bn
+
+    def cond(c):
+        x, r, rn, k, n, go = c
+        return go & (rn > goal) & (k < maxiter) & (n < REFINEMENTS)
+
+    def body(c):
+        x, r, rn, k, n, _ = c
+        inner = jnp.maximum(inner_tol, 0.5 * goal / rn).astype(low)
+        d, kk = kernel(a_low, (r / rn).astype(low), jnp.zeros(r.shape, low), m_low, inner, maxiter - k)
+        x_ = x + rn * jnp.where(jnp.isfinite(d), d, 0.0).astype(b.dtype)
+        r_ = b - a(x_)
+        rn_ = jnp.linalg.norm(r_)
+        better = rn_ < rn  # NaN: False
+        return (jnp.where(better, x_, x), jnp.where(better, r_, r), jnp.where(better, rn_, rn), k + kk, n + 1,
+                better)
+
+    r0 = b - a(x0)
+    x, *_, k, _, _ = lax.while_loop(cond, body, (x0, r0, jnp.linalg.norm(r0), jnp.int32(0), jnp.int32(0),
+                                                 jnp.ones((), bool)))
+    return x, k
+
+
+def _implicit(kernel, matvec, b, x0, precond, precond_t, tol, maxiter, symmetric, low=None):
+    """Wraps a Krylov kernel in custom_linear_solve (implicit differentiation); with ``low`` (a
+    Low), each solve is a mixed-precision ``refine``."""
+
+    def run(a, rhs, start, m, transposed):
+        if low is None:
+            return kernel(a, rhs, start, m, tol, maxiter)
+        a_low, m = low.matvec, low.precond
+        if transposed:
+            if not symmetric:
+                a_low = lambda v, f=low.matvec: jax.linear_transpose(f, v)(v)[0]
+            m = low.precond_t if low.precond_t is not None else low.precond
+        return refine(kernel, a, rhs, start, a_low, m, tol, low.inner_tol, maxiter)
 
     def solve(a, rhs):
-        return kernel(a, rhs, lax.stop_gradient(x0), precond, tol, maxiter)
+        return run(a, rhs, lax.stop_gradient(x0), precond, False)
 
     def transpose_solve(at, rhs):
-        return kernel(at, rhs, jnp.zeros_like(rhs), precond_t, tol, maxiter)
+        return run(at, rhs, jnp.zeros_like(rhs), precond_t, True)
 
     return lax.custom_linear_solve(matvec, b, solve, transpose_solve=transpose_solve,
                                    symmetric=symmetric, has_aux=True)
 
 
 def solve(matvec, b, x0, *, method="bicgstab", precond=None, precond_t=None, tol=1e-8, maxiter=1000,
-          restart=50) -> SolveResult:
+          restart=50, low: Low | None = None) -> SolveResult:
     """Solves A x = b for a linear ``matvec``; b, x0 (n,). precond: x -> M x (e.g. Jacobi);
     precond_t: x -> M^T x for the transposed solves of reverse mode (None: M, right for a
-    diagonal M; any preconditioner gives the same gradient, M^T only converges fastest)."""
+    diagonal M; any preconditioner gives the same gradient, M^T only converges fastest).
+    low: a ``Low`` for mixed-precision refinement ("bicgstab" and "cg"; precond is then unused);
+    iterations then counts the float32 ones."""
     if method not in METHODS:
         raise ValueError(f"PPE solver must be one of {METHODS}, got {method!r}")
+    if low is not None and method not in ("bicgstab", "cg"):
+        raise ValueError(f"mixed-precision refinement needs the PPE solver 'bicgstab' or 'cg', got {method!r}")
     m = precond if precond is not None else (lambda v: v)
     mt = precond_t if precond_t is not None else m
     if method == "bicgstab":
-        x, k = _implicit(_bicgstab, matvec, b, x0, m, mt, tol, maxiter, False)
+        x, k = _implicit(_bicgstab, matvec, b, x0, m, mt, tol, maxiter, False, low)
     elif method == "cg":
-        x, k = _implicit(_cg, matvec, b, x0, m, mt, tol, maxiter, True)
+        x, k = _implicit(_cg, matvec, b, x0, m, mt, tol, maxiter, True, low)
     else:
         kw = dict(x0=x0, tol=tol, atol=0.0, maxiter=maxiter, M=m)
         if method == "scipy_gmres":

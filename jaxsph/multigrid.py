@@ -264,8 +264,10 @@ def _pad(x):
 
 
 def _apply(coef, nbr, x):
-    """Coarse stencil matvec: y_I = sum_s coef[I, s] x[nbr[I, s]] (x zero beyond its end)."""
-    return jnp.sum(coef * _pad(x)[nbr], axis=1)
+    """Coarse stencil matvec: y_I = sum_s coef[I, s] x[nbr[I, s]] (x zero beyond its end). The
+    gathered values are materialized first (``optimization_barrier``): XLA's CPU fusion of the
+    gather into the product and sum ran 3-6x slower (benchmarks/README.md, "PPE precision")."""
+    return jnp.sum(coef * lax.optimization_barrier(_pad(x)[nbr]), axis=1)
 
 
 def preconditioner(g: Grid, h: Hierarchy, matvec):

@@ -25,7 +25,9 @@ jump in the solution), which is what gradients and finite differences of a run n
 s_i = 0 are eliminated as before.
 
 The operator is not symmetric (SPH(2), c_trans, extrapolation rows), so the default solver is
-BiCGSTAB with Jacobi preconditioning and a warm start from the previous pressure.
+BiCGSTAB, preconditioned by Jacobi or the aggregation V-cycle (``jaxsph.multigrid``), warm-started
+from the previous pressure, in float64 or (``precision="refined"``) as float32 solves inside float64
+iterative refinement.
 """
 from __future__ import annotations
 
@@ -37,7 +39,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import kernels, krylov
-from .config import SURFACE_DEPTHS
+from .config import PPE_PRECISIONS as PRECISIONS, SURFACE_DEPTHS
 from . import multigrid as mg
 from .operators import Pairs, Stencil
 
@@ -204,61 +206,88 @@ def assemble(pr: Pairs, laplacian: Stencil, fluid, free_surface, y_phys, div_vst
 
 
 def matvec(ppe: PPE, dtype=None):
-    """x -> A x restricted to the unknowns (zero on eliminated entries), optionally in ``dtype``."""
-    a = ppe.matrix if dtype is None else Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(dtype))
-    shift = ppe.shift if dtype is None else ppe.shift.astype(dtype)
+    """x -> A x restricted to the unknowns (zero on eliminated entries), optionally in ``dtype``:
+    sum_k c_ik x_j - (sum_k c_ik - shift_i) x_i, the gathered x_j materialized first (XLA's CPU
+    fusion of the gather into the product ran 0.7x as fast; benchmarks/README.md, "PPE
+    precision")."""
+    coef = ppe.matrix.coef[..., 0] if dtype is None else ppe.matrix.coef[..., 0].astype(dtype)
+    idx = ppe.matrix.idx
+    diag = jnp.sum(coef, axis=1) - (ppe.shift if dtype is None else ppe.shift.astype(dtype))
 
     def apply(x):
         x = jnp.where(ppe.unknown, x, 0.0)
-        return jnp.where(ppe.unknown, a(x)[:, 0] + shift * x, 0.0)
+        y = jnp.sum(coef * jax.lax.optimization_barrier(x[idx]), axis=1) - diag * x
+        return jnp.where(ppe.unknown, y, 0.0)
 
     return apply
 
 
 def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None, multigrid=None,
-          fallback_multigrid=None):
-    """Solves the PPE in float64 (matrix-free, warm-started), Jacobi-preconditioned or, with
-    ``multigrid`` = (grid, xi, zeta) (a ``jaxsph.multigrid.Grid`` and the computational
+          fallback_multigrid=None, precision="float64", inner_tol=1e-4):
+    """Solves the PPE to a float64 true residual (matrix-free, warm-started), Jacobi-preconditioned
+    or, with ``multigrid`` = (grid, xi, zeta) (a ``jaxsph.multigrid.Grid`` and the computational
     positions (N,)), preconditioned by one aggregation V-cycle.
 
+    precision: "float64" (the Krylov method and its preconditioner) or "refined" (float32 Krylov
+    solves to ``inner_tol``, float32-preconditioned, inside float64 iterative refinement,
+    ``krylov.refine``); the true residual is always float64 and held to ``tol``.
+
     With ``fallback`` (a krylov method) and ``accept``: a solve whose true residual exceeds
-    ``accept`` (a BiCGSTAB breakdown or stagnation) is redone with the fallback method, started
-    from where the first stopped; with ``fallback_multigrid`` (as ``multigrid``) the second solve
-    is instead ``method`` again, preconditioned by the V-cycle, whose set-up then runs only when
-    the first solve failed (a Jacobi solve can stall outright where the water is deep in
-    particles). Returns (SolveResult, used_fallback).
+    ``accept`` (a BiCGSTAB breakdown or stagnation) is redone in float64 with the fallback method,
+    started from where the first stopped; with ``fallback_multigrid`` (as ``multigrid``) the
+    second solve is instead ``method`` again, preconditioned by the V-cycle, whose set-up then
+    runs only when the first solve failed (a Jacobi solve can stall outright where the water is
+    deep in particles). Returns (SolveResult, used_fallback).
     """
+    if precision not in PRECISIONS:
+        raise ValueError(f"PPE precision must be one of {PRECISIONS}, got {precision!r}")
     f64 = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
+    if f64 == jnp.float32:
+        precision = "float64"  # nothing lower to go to
     unknown = ppe.unknown
     a64 = Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(f64))
     diag = a64.diagonal()[:, 0] + ppe.shift.astype(f64)
     diag = jnp.where(unknown & (diag != 0), diag, 1.0)
     rhs = ppe.rhs.astype(f64)
     a = matvec(ppe, f64)
+    transpose = lambda m: (lambda r: jax.linear_transpose(m, r)(r)[0])
 
-    def preconditioners(mgrid):
-        """(M, M^T): Jacobi (its own transpose) or, with mgrid, one V-cycle and its transpose."""
+    def preconditioners(mgrid, dtype=f64):
+        """(M, M^T) in dtype: Jacobi (its own transpose) or, with mgrid, one V-cycle (set up in
+        float64) and its transpose."""
         if mgrid is None:
-            m = lambda r: r / diag
+            d = diag.astype(dtype)
+            m = lambda r: r / d
             return m, m
         g, xi, zeta = mgrid
-        m = mg.preconditioner(g, mg.setup(g, a64, unknown, diag, xi, zeta), a)
-        return m, lambda r: jax.linear_transpose(m, r)(r)[0]
+        h = mg.setup(g, a64, unknown, diag, xi, zeta)
+        if dtype != f64:
+            h = jax.tree.map(lambda v: v.astype(dtype) if jnp.issubdtype(v.dtype, jnp.floating) else v, h)
+        m = mg.preconditioner(g, h, matvec(ppe, dtype))
+        return m, transpose(m)
 
-    go = lambda meth, x0, pc: krylov.solve(a, rhs, x0, method=meth, precond=pc[0], precond_t=pc[1], tol=tol,
-                                           maxiter=maxiter)
-    first = preconditioners(multigrid)
-    res = go(method, jnp.where(unknown, p_guess, 0.0).astype(f64), first)
+    def go(meth, x0, pc, low=None):
+        return krylov.solve(a, rhs, x0, method=meth, precond=pc[0], precond_t=pc[1], tol=tol, maxiter=maxiter,
+                            low=low)
+
+    start = jnp.where(unknown, p_guess, 0.0).astype(f64)
+    if precision == "refined":
+        m32, m32t = preconditioners(multigrid, jnp.float32)
+        res = go(method, start, (None, None), krylov.Low(matvec(ppe, jnp.float32), m32, m32t, inner_tol))
+        first = None
+    else:
+        first = preconditioners(multigrid)
+        res = go(method, start, first)
     used = jnp.zeros((), bool)
     if fallback is not None:
         used = ~(res.residual <= accept)  # NaN residual (breakdown) included
-        start = jnp.where(jnp.isfinite(res.x), res.x, jnp.where(unknown, p_guess, 0.0).astype(f64))
-        if fallback_multigrid is None:
-            meth, pcs = fallback, lambda: first
+        restart = jnp.where(jnp.isfinite(res.x), res.x, start)
+        if fallback_multigrid is None:  # float64, the first preconditioner where it was float64
+            meth, pcs = fallback, lambda: first if precision == "float64" else preconditioners(multigrid)
         else:  # the first method again, V-cycle-preconditioned (jax's GMRES stops on the
             # preconditioned residual, which the V-cycle can shrink while the true one stays)
             meth, pcs = method, lambda: preconditioners(fallback_multigrid)  # set up inside the branch
-        second = lambda r: go(meth, start, pcs())._replace(iterations=r.iterations,
-                                                          initial_residual=r.initial_residual)
+        second = lambda r: go(meth, restart, pcs())._replace(iterations=r.iterations,
+                                                            initial_residual=r.initial_residual)
         res = jax.lax.cond(used, second, lambda r: r, res)
     return res._replace(x=jnp.where(unknown, res.x, ppe.known.astype(res.x.dtype))), used

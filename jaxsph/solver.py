@@ -132,7 +132,8 @@ def ppe_solver(config: Config):
         return pressure.solve(ppe, p_guess, method=config.ppe_solver, tol=tol,
                               maxiter=config.ppe_maxiter, fallback=config.ppe_fallback,
                               accept=accept_threshold(config, tol), multigrid=(cells, xi, zeta) if use else None,
-                              fallback_multigrid=(cells, xi, zeta) if rescue else None)
+                              fallback_multigrid=(cells, xi, zeta) if rescue else None,
+                              precision=config.ppe_precision, inner_tol=config.ppe_inner_tol)
 
     return solve
 

@@ -159,3 +159,34 @@ def test_auto_rescues_a_failed_jacobi_solve_with_the_v_cycle():
     assert np.all(info["ppe_residual"] <= 1e-6)
     s, info = two_steps(scenes.cadam_bump(ppe_precond="jacobi", **capped))
     assert int(s.status) != 0 and info["ppe_fallback"][0]
+
+
+def test_refined_solve_keeps_the_float64_answer_and_gradient(system):
+    """``Config.ppe_precision="refined"``: float32 BiCGSTAB with a float32 V-cycle inside float64
+    refinement gives the float64 solution to the tolerance in about as many iterations, from a
+    cold and a warm start, and the exact gradient of a loss of the solved pressure (as in the
+    test above)."""
+    precision = "refined"
+    ppe, g, s = system["ppe"], system["grid"], system["state"]
+    mgr = (g, s.xi, s.zeta)
+    for guess in (jnp.zeros_like(system["p"]), s.p):
+        ref, _ = pressure.solve(ppe, guess, method="bicgstab", tol=1e-10, maxiter=3000, multigrid=mgr)
+        low, fell = pressure.solve(ppe, guess, method="bicgstab", tol=1e-10, maxiter=3000, multigrid=mgr,
+                                   precision=precision)
+        assert float(low.residual) <= 1e-10 and not bool(fell)
+        scale = float(jnp.max(jnp.abs(ref.x)))
+        np.testing.assert_allclose(np.asarray(low.x), np.asarray(ref.x), atol=1e-7 * scale)
+        assert int(low.iterations) <= 1.5 * int(ref.iterations) + 3, (int(low.iterations), int(ref.iterations))
+    w = jnp.where(ppe.unknown, jnp.arange(s.p.size), 0.0) / s.p.size
+
+    def loss(scale):
+        r, _ = pressure.solve(ppe._replace(rhs=ppe.rhs * scale), s.p, method="bicgstab", tol=1e-11, maxiter=3000,
+                              multigrid=mgr, precision="refined")
+        return jnp.sum(jnp.sin(r.x / 1e4) * w), r.x
+
+    grad, p = jax.grad(loss, has_aux=True)(1.0)
+    np.testing.assert_allclose(float(grad), float(jnp.sum(jnp.cos(p / 1e4) * p / 1e4 * w)), rtol=1e-7)
+    with pytest.raises(ValueError, match="ppe_precision must be one of"):
+        scenes.hydrostatic(rsin=0.0, d0=2.5, ppe_precision="float16")
+    with pytest.raises(ValueError, match="'refined' needs ppe_solver"):
+        scenes.hydrostatic(rsin=0.0, d0=2.5, ppe_precision="refined", ppe_solver="scipy_gmres")
