@@ -6,9 +6,15 @@ solver (the step and the pure time loop), driver (chunks, output, resume), io (H
 
 Importing jaxsph enables float64 in JAX (``jax_enable_x64``): accuracy runs and the PPE need it;
 float32 runs ask for it per scene (``dtype="float32"``). ``jaxsph.compilation_cache()`` keeps
-compiled programs on disk, as ``jaxsph run`` does (call it first in a notebook).
+compiled programs on disk, as ``jaxsph run`` does (call it first in a notebook). Importing
+jaxsph also turns off XLA's YNN fusions on the CPU, 2-5x slower on these programs
+(``jaxsph._xla``; ``JAXSPH_XLA_YNN=on`` keeps them): import jaxsph before running other JAX code.
 """
-import jax
+from . import _xla
+
+_xla.configure()
+
+import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
 
