@@ -138,12 +138,15 @@ def test_float32_run_stays_float32():
 def test_contact_mode_equals_the_default_while_no_pair_is_close(reference_run):
     """ds_mode="contact" changes only pairs closer than d_DS; in the still tank none comes that
     close in 120 steps, so the run must equal the default one (what the mode does to close pairs:
-    tests/test_stabilization.py)."""
+    tests/test_stabilization.py). The two are different programs, whose sums XLA may order
+    differently, and each PPE is solved to 1e-8: equal to 1e-8 of each field's magnitude (a
+    contact correction moves a particle by dt times a velocity, 1e-3 of d0 and more)."""
     scene, ref, _ = reference_run
     s, _ = run_steps(scenes.hydrostatic(ds_mode="contact", **COARSE))
     assert int(s.status) == 0
     for a, b in ((s.xi, ref.xi), (s.zeta, ref.zeta), (s.u, ref.u), (s.p, ref.p)):
-        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=0, atol=1e-9)
+        scale = float(np.max(np.abs(np.asarray(b))))
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=0, atol=1e-8 * scale)
 
 
 def test_frozen_ds_gradient_drops_only_the_stabilizer_term():
