@@ -230,3 +230,31 @@ def test_neighbor_rebuild_benchmark_smoke(tmp_path):
     row = json.loads((tmp_path / "neighbor_rebuild_small.json").read_text())["rows"][0]
     assert row["same_list"] and row["p_difference"] == 0.0
     assert all(b["status"] == 0 and b["rebuild_ms"] > 0 for b in row["builds"].values())
+
+
+def test_ppe_precision_benchmark_smoke(tmp_path):
+    """benchmarks/ppe_precision.py at tiny size: float64 and refined solves of the same captured
+    system reach the tolerance (float64 true residual) without the fallback, and a chunk with
+    each stays within the tolerance's reach of the other."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "ppe_precision.py"), "--small", "--steps", "3",
+                        "--rounds", "1", "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    (row,) = json.loads((tmp_path / "ppe_precision_small.json").read_text())["rows"]
+    for o in row["precisions"].values():
+        assert o["status"] == 0 and o["fallbacks"] == 0 and o["ppe_residual_max"] <= row["tol"]
+        assert all(v["residual"] <= row["tol"] and not v["fallback"] for v in o["solve"].values())
+    assert row["precisions"]["refined"]["p_difference"] < 1e-6
+
+
+def test_xla_flags_benchmark_smoke(tmp_path):
+    """benchmarks/xla_flags.py at tiny size: one child process per setting, the setting taking
+    effect in each (YNN fusions off by default, on with JAXSPH_XLA_YNN=on), the same iterations,
+    and the script writes its JSON."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "xla_flags.py"), "--small", "--steps", "2",
+                        "--rounds", "1", "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    (row,) = json.loads((tmp_path / "xla_flags_small.json").read_text())["rows"]
+    (off,), (on,) = row["runs"].values()
+    assert off["ynn_disabled"] and not on["ynn_disabled"]
+    assert off["status"] == on["status"] == 0 and abs(off["ppe_iterations_mean"] - on["ppe_iterations_mean"]) <= 1
+    assert row["step_ratio"] > 0 and all(v > 0 for v in off["split_ms"].values())
