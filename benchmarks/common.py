@@ -75,6 +75,49 @@ def sloshing_over_sill(d0, bed, gauge_x=(30.0, 36.0), amplitude=1.5, **config):
                            **config)
 
 
+def operator_setup(config):
+    """(state, nbrs, params) -> the step's operator set-up for ``config`` (pairs compacted to the
+    support slots, corrected gradient, second-derivative and transformed Laplacian stencils):
+    the piece ``step_split`` times."""
+    import jax.numpy as jnp
+
+    from jaxsph import coordinates as co
+    from jaxsph import operators as op
+    from jaxsph import solver
+
+    def setup(s, nb, params):
+        vol = jnp.full(s.xi.shape, config.d0**2, s.xi.dtype)
+        pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h, slots=solver.pair_slots(config, nb))
+        c = op.corrected_kernel_gradient(pr)
+        g1 = op.first_order_gradient_stencil(pr, c)
+        sec = (op.sph2(pr, c, max_spread=config.max_stencil_spread).second if config.scheme == "2nd-1st"
+               else op.espanol_revenga_stencil(pr))
+        b = params.bathymetry
+        return co.laplacian_stencil(sec, g1, b.dh(s.xi), b.d2h(s.xi)).coef, g1.coef
+
+    return setup
+
+
+def developed(scene, steps: int, room: float = 1.3):
+    """(config, state, nbrs, search): ``scene`` run ``steps`` steps from rest (multigrid levels
+    sized as ``jaxsph.run`` sizes them), then a fresh neighbor list with ``room`` x its slots and
+    the levels sized again, so that a timed chunk from there starts as the driver would."""
+    import numpy as np
+
+    from jaxsph import solver
+    from jaxsph.driver import _allocate
+
+    search = solver.search_for(scene.config)
+    nb = _allocate(search, scene.state)
+    config = solver.size_multigrid(scene.config, scene.state, nb)
+    (s, nb), _ = solver.simulate_jit(config, scene.params, scene.state, nb, steps)
+    if int(s.status):
+        raise RuntimeError(f"developing {scene.name} stopped (status {int(s.status)})")
+    nb = _allocate(search, s)
+    nb = _allocate(search, s, capacity=int(np.ceil(room * nb.idx.shape[1])))
+    return solver.size_multigrid(config, s, nb), s, nb, search
+
+
 def step_split(scene, steps: int) -> dict:
     """A step's cost and its split, one warm process: ``steps`` steps from the scene's initial
     state (compiling), ``steps`` more timed; then from the state reached, separately timed
@@ -88,23 +131,13 @@ def step_split(scene, steps: int) -> dict:
     import jax
     import numpy as np
 
-    from jaxsph import coordinates as co
-    from jaxsph import operators as op
     from jaxsph import solver
     from jaxsph.driver import _rebuild_jit
     from jaxsph.state import describe
 
     config, params = scene.config, scene.params
 
-    def setup(s, nb, params):
-        vol = jax.numpy.full(s.xi.shape, config.d0**2, s.xi.dtype)
-        pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h, slots=solver.pair_slots(config, nb))
-        c = op.corrected_kernel_gradient(pr)
-        g1 = op.first_order_gradient_stencil(pr, c)
-        sec = (op.sph2(pr, c, max_spread=config.max_stencil_spread).second if config.scheme == "2nd-1st"
-               else op.espanol_revenga_stencil(pr))
-        b = params.bathymetry
-        return co.laplacian_stencil(sec, g1, b.dh(s.xi), b.d2h(s.xi)).coef, g1.coef
+    setup = operator_setup(config)
 
     best = lambda fn, *a: timeit(fn, *a, repeats=3)[1]
     search = solver.search_for(config)

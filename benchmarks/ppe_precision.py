@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import write  # noqa: E402
+from common import developed, write  # noqa: E402
 
 PRECISIONS = ("float64", "refined")
 
@@ -33,7 +33,6 @@ def main(argv=None):
 
     import pysph_compare
     from jaxsph import scenes, solver
-    from jaxsph.driver import _allocate
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=10)
@@ -51,16 +50,7 @@ def main(argv=None):
     rows = []
     for name, (make, develop) in [(k, v) for k, v in makers.items() if args.only in k]:
         sc = make()
-        search = solver.search_for(sc.config)
-        nb = _allocate(search, sc.state)
-        nb = _allocate(search, sc.state, capacity=int(np.ceil(1.5 * nb.idx.shape[1])))
-        base = solver.size_multigrid(sc.config, sc.state, nb)
-        (s, nb), _ = solver.simulate_jit(base, sc.params, sc.state, nb, develop)
-        if int(s.status):
-            raise RuntimeError(f"{name}: developing the state stopped (status {int(s.status)})")
-        nb = _allocate(search, s)
-        nb = _allocate(search, s, capacity=int(np.ceil(1.3 * nb.idx.shape[1])))  # room for the chunk
-        base = solver.size_multigrid(base, s, nb)
+        base, s, nb, _ = developed(sc, develop)
         _, info = jax.jit(lambda c, p: solver.make_step(base)(c, p, capture=True))((s, nb), sc.params)
         ppe = info["ppe"]
         configs = {p: dataclasses.replace(base, ppe_precision=p) for p in PRECISIONS}

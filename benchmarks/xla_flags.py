@@ -40,25 +40,16 @@ def child(name: str, steps: int, small: bool) -> dict:
     import time
 
     import jax
-    import jax.numpy as jnp
     import numpy as np
 
-    from common import timeit
+    from common import developed, operator_setup, timeit
     from jaxsph import _xla
-    from jaxsph import coordinates as co
-    from jaxsph import operators as op
     from jaxsph import solver
-    from jaxsph.driver import _allocate, _rebuild_jit
+    from jaxsph.driver import _rebuild_jit
 
     make, develop = scenes(small)[name]
     sc = make()
-    search = solver.search_for(sc.config)
-    nb = _allocate(search, sc.state)
-    config = solver.size_multigrid(sc.config, sc.state, nb)
-    (s, nb), _ = solver.simulate_jit(config, sc.params, sc.state, nb, develop)
-    nb = _allocate(search, s)
-    nb = _allocate(search, s, capacity=int(np.ceil(1.3 * nb.idx.shape[1])))  # room for the chunk
-    config = solver.size_multigrid(config, s, nb)
+    config, s, nb, search = developed(sc, develop)
     t0 = time.perf_counter()
     (s1, _), info = jax.block_until_ready(solver.simulate_jit(config, sc.params, s, nb, steps))
     first = time.perf_counter() - t0
@@ -67,17 +58,7 @@ def child(name: str, steps: int, small: bool) -> dict:
         t0 = time.perf_counter()
         jax.block_until_ready(solver.simulate_jit(config, sc.params, s, nb, steps))
         times.append(time.perf_counter() - t0)
-
-    def setup(s, nb, params):
-        vol = jnp.full(s.xi.shape, config.d0**2, s.xi.dtype)
-        pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h, slots=solver.pair_slots(config, nb))
-        c = op.corrected_kernel_gradient(pr)
-        g1 = op.first_order_gradient_stencil(pr, c)
-        sec = (op.sph2(pr, c, max_spread=config.max_stencil_spread).second if config.scheme == "2nd-1st"
-               else op.espanol_revenga_stencil(pr))
-        b = params.bathymetry
-        return co.laplacian_stencil(sec, g1, b.dh(s.xi), b.d2h(s.xi)).coef, g1.coef
-
+    setup = operator_setup(config)
     _, cap = jax.jit(lambda c, p: solver.make_step(config)(c, p, capture=True))((s, nb), sc.params)
     solve = solver.ppe_solver(config)
     t_ppe = timeit(jax.jit(lambda g: solve(cap["ppe"], g, s.xi, s.zeta)), s.p)[1]
