@@ -8,7 +8,8 @@ os.environ.setdefault("JAX_COMPILATION_CACHE_DIR",
                       os.path.join(tempfile.gettempdir(), f"jaxsph-test-jax-cache-{os.getuid()}"))
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "1")
 
-import jax
+import jaxsph  # noqa: F401,E402  (first: its XLA CPU options must precede JAX's first compile, jaxsph._xla)
+import jax  # noqa: E402
 
 # Accuracy tests run in float64 (float32 accuracy is measured in benchmarks/operators.py).
 jax.config.update("jax_enable_x64", True)
