@@ -252,9 +252,9 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None
     a = matvec(ppe, f64)
     transpose = lambda m: (lambda r: jax.linear_transpose(m, r)(r)[0])
 
-    def preconditioners(mgrid, dtype=f64):
+    def preconditioners(mgrid, dtype=f64, apply=a):
         """(M, M^T) in dtype: Jacobi (its own transpose) or, with mgrid, one V-cycle (set up in
-        float64) and its transpose."""
+        float64; its fine-level matvec ``apply``, in dtype) and its transpose."""
         if mgrid is None:
             d = diag.astype(dtype)
             m = lambda r: r / d
@@ -263,7 +263,7 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None
         h = mg.setup(g, a64, unknown, diag, xi, zeta)
         if dtype != f64:
             h = jax.tree.map(lambda v: v.astype(dtype) if jnp.issubdtype(v.dtype, jnp.floating) else v, h)
-        m = mg.preconditioner(g, h, matvec(ppe, dtype))
+        m = mg.preconditioner(g, h, apply)
         return m, transpose(m)
 
     def go(meth, x0, pc, low=None):
@@ -272,8 +272,9 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None
 
     start = jnp.where(unknown, p_guess, 0.0).astype(f64)
     if precision == "refined":
-        m32, m32t = preconditioners(multigrid, jnp.float32)
-        res = go(method, start, (None, None), krylov.Low(matvec(ppe, jnp.float32), m32, m32t, inner_tol))
+        a32 = matvec(ppe, jnp.float32)
+        m32, m32t = preconditioners(multigrid, jnp.float32, a32)
+        res = go(method, start, (None, None), krylov.Low(a32, m32, m32t, inner_tol))
         first = None
     else:
         first = preconditioners(multigrid)
