@@ -266,7 +266,8 @@ def _pad(x):
 def _apply(coef, nbr, x):
     """Coarse stencil matvec: y_I = sum_s coef[I, s] x[nbr[I, s]] (x zero beyond its end). The
     gathered values are materialized first (``optimization_barrier``): XLA's CPU fusion of the
-    gather into the product and sum ran 3-6x slower (benchmarks/README.md, "PPE precision")."""
+    gather into the product and sum ran 3-6x slower (benchmarks/README.md, "XLA's YNN fusions, the
+    PPE's kernels ...")."""
     return jnp.sum(coef * lax.optimization_barrier(_pad(x)[nbr]), axis=1)
 
 

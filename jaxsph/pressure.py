@@ -207,9 +207,9 @@ def assemble(pr: Pairs, laplacian: Stencil, fluid, free_surface, y_phys, div_vst
 
 def matvec(ppe: PPE, dtype=None):
     """x -> A x restricted to the unknowns (zero on eliminated entries), optionally in ``dtype``:
-    sum_k c_ik x_j - (sum_k c_ik - shift_i) x_i, the gathered x_j materialized first (XLA's CPU
-    fusion of the gather into the product ran 0.7x as fast; benchmarks/README.md, "PPE
-    precision")."""
+    sum_k c_ik x_j - (sum_k c_ik - shift_i) x_i, the gathered x_j materialized first (with the
+    gather fused into the product, XLA's CPU code took 1.16x the time on the dam-break system;
+    benchmarks/README.md, "XLA's YNN fusions, the PPE's kernels ...")."""
     coef = ppe.matrix.coef[..., 0] if dtype is None else ppe.matrix.coef[..., 0].astype(dtype)
     idx = ppe.matrix.idx
     diag = jnp.sum(coef, axis=1) - (ppe.shift if dtype is None else ppe.shift.astype(dtype))
