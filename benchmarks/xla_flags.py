@@ -1,14 +1,19 @@
-"""XLA's YNN fusions on the CPU on and off (``jaxsph._xla``), side by side.
+"""XLA's CPU options (``jaxsph._xla``) side by side: jaxsph's default (YNN fusions and MLIR fusion
+emitters off) against YNN fusions on and against the fusion emitters on.
 
-  python benchmarks/xla_flags.py [--rounds 2] [--steps 10] [--small] [--only NAME]
+  python benchmarks/xla_flags.py [--rounds 2] [--steps 10] [--small] [--only NAME] [--settings NAME ...]
 
-The option is process-wide and read when JAX starts, so each measurement is a fresh process
-(``--child``), the two settings in turn (ABBA over the rounds). A child develops its scene from
-rest (``develop`` steps), then times the scene's step (best and median of 5 chunks of ``--steps``
-steps, the PPE's iterations) and, separately, best of 5: the operator set-up (pairs, corrected
-gradient, SPH(2), transformed Laplacian), the PPE solve of the next step's system, and the
-neighbor rebuild. Scenes: PySPH's dam break (d0 = 1 cm, the speed target's scene), the paper's
-tank (d0 = 0.5 cm, R = 6 cm), the CADAM flume (d0 = 0.05 m). Writes results/xla_flags.json.
+The options are process-wide and read when JAX starts, so each measurement is a fresh process
+(``--child``) with the compilation cache off (``--small``, the suite's smoke run, keeps it), the
+settings in turn (reversed every other round). A child first compiles a chunk of ``--steps``
+steps from the scene's initial state (the process's first compile, as a run's first chunk: trace
+and lower, then XLA's compile, timed apart), then develops its scene from rest (``develop``
+steps), compiles the chunk again from there (timed the same way: XLA reuses some of its work
+within a process), times it (best and median of 5 chunks, the PPE's iterations) and,
+separately, best of 5: the operator set-up (pairs, corrected gradient, SPH(2), transformed
+Laplacian), the PPE solve of the next step's system, and the neighbor rebuild. Scenes: PySPH's
+dam break (d0 = 1 cm, the speed target's scene), the paper's tank (d0 = 0.5 cm, R = 6 cm), the
+CADAM flume (d0 = 0.05 m). Writes results/xla_flags.json.
 """
 from __future__ import annotations
 
@@ -21,8 +26,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import write  # noqa: E402
+from jaxsph._xla import SWITCHES  # noqa: E402
 
-SETTINGS = {"ynn off (jaxsph's default)": {}, "ynn on": {"JAXSPH_XLA_YNN": "on"}}
+SETTINGS = {"jaxsph's default": {}, "ynn on": {"JAXSPH_XLA_YNN": "on"},
+            "fusion emitters on": {"JAXSPH_XLA_FUSION_EMITTERS": "on"}}
 
 
 def scenes(small: bool):
@@ -45,18 +52,28 @@ def child(name: str, steps: int, small: bool) -> dict:
     from common import developed, operator_setup, timeit
     from jaxsph import _xla
     from jaxsph import solver
-    from jaxsph.driver import _rebuild_jit
+    from jaxsph.driver import _allocate, _rebuild_jit
 
     make, develop = scenes(small)[name]
     sc = make()
+
+    def compiled(config, s, nb):  # (chunk, trace and lower [s], XLA's compile [s])
+        c0 = time.perf_counter()
+        lowered = jax.jit(solver.simulate, static_argnums=(0, 4)).trace(config, sc.params, s, nb, steps).lower()
+        c1 = time.perf_counter()
+        chunk = lowered.compile()
+        return chunk, c1 - c0, time.perf_counter() - c1
+
+    # the process's first compile, as a run's first chunk (the later ones reuse some of XLA's work)
+    nb0 = _allocate(solver.search_for(sc.config), sc.state)
+    _, first_trace, first_compile = compiled(solver.size_multigrid(sc.config, sc.state, nb0), sc.state, nb0)
     config, s, nb, search = developed(sc, develop)
-    t0 = time.perf_counter()
-    (s1, _), info = jax.block_until_ready(solver.simulate_jit(config, sc.params, s, nb, steps))
-    first = time.perf_counter() - t0
+    chunk, again_trace, again_compile = compiled(config, s, nb)
+    (s1, _), info = jax.block_until_ready(chunk(sc.params, s, nb))
     times = []
     for _ in range(5):
         t0 = time.perf_counter()
-        jax.block_until_ready(solver.simulate_jit(config, sc.params, s, nb, steps))
+        jax.block_until_ready(chunk(sc.params, s, nb))
         times.append(time.perf_counter() - t0)
     setup = operator_setup(config)
     _, cap = jax.jit(lambda c, p: solver.make_step(config)(c, p, capture=True))((s, nb), sc.params)
@@ -64,9 +81,11 @@ def child(name: str, steps: int, small: bool) -> dict:
     t_ppe = timeit(jax.jit(lambda g: solve(cap["ppe"], g, s.xi, s.zeta)), s.p)[1]
     t_setup = timeit(jax.jit(setup), s, nb, sc.params)[1]
     t_rebuild = timeit(_rebuild_jit, search, s, nb)[1]
-    return dict(ynn_disabled=_xla.ynn_disabled(), particles=int(s.xi.size), status=int(s1.status),
+    return dict(ynn_disabled=_xla.ynn_disabled(), fusion_emitters_disabled=_xla.fusion_emitters_disabled(),
+                particles=int(s.xi.size), status=int(s1.status),
                 ms_per_step=1e3 * min(times) / steps, ms_per_step_median=1e3 * float(np.median(times)) / steps,
-                compile_and_first_s=first, ppe_iterations_mean=float(np.mean(np.asarray(info["ppe_iterations"]))),
+                trace_lower_s=first_trace, compile_s=first_compile, trace_lower_again_s=again_trace,
+                compile_again_s=again_compile, ppe_iterations_mean=float(np.mean(np.asarray(info["ppe_iterations"]))),
                 split_ms=dict(operator_setup=1e3 * t_setup, ppe=1e3 * t_ppe, neighbors_rebuild=1e3 * t_rebuild))
 
 
@@ -76,6 +95,7 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=10)
     ap.add_argument("--small", action="store_true", help="the suite's smoke size")
     ap.add_argument("--only", default="", help="only the scenes whose name contains this")
+    ap.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--results", type=Path, default=None)
     args = ap.parse_args(argv)
@@ -83,11 +103,13 @@ def main(argv=None):
         print("RESULT " + json.dumps(child(args.child, args.steps, args.small)))
         return None
     names = [n for n in scenes(args.small) if args.only in n]
-    runs = {n: {k: [] for k in SETTINGS} for n in names}
+    settings = [k for k in SETTINGS if k in args.settings]
+    runs = {n: {k: [] for k in settings} for n in names}
     for r in range(args.rounds):
         for name in names:
-            for setting in list(SETTINGS)[::(-1) ** r]:
-                env = {k: v for k, v in os.environ.items() if k not in ("JAXSPH_XLA_YNN", "XLA_FLAGS")}
+            for setting in settings[::(-1) ** r]:
+                drop = ("XLA_FLAGS", *SWITCHES) + (() if args.small else ("JAX_COMPILATION_CACHE_DIR",))
+                env = {k: v for k, v in os.environ.items() if k not in drop}
                 cmd = [sys.executable, __file__, "--child", name, "--steps", str(args.steps)] + (["--small"] if args.small else [])
                 p = subprocess.run(cmd, capture_output=True, text=True, env={**env, **SETTINGS[setting]})
                 if p.returncode != 0:
@@ -96,14 +118,19 @@ def main(argv=None):
                 runs[name][setting].append(res)
                 print(name, setting, json.dumps(res), flush=True)
     rows = []
-    off, on = SETTINGS
+    base = settings[0]
     for name in names:
-        best = {k: min(v, key=lambda x: x["ms_per_step"]) for k, v in runs[name].items()}
-        row = dict(scene=name, particles=best[off]["particles"], runs=runs[name],
-                   step_ratio=min(x["ms_per_step"] for x in runs[name][off]) / min(x["ms_per_step"] for x in runs[name][on]),
-                   split_ratio={k: min(x["split_ms"][k] for x in runs[name][off]) / min(x["split_ms"][k] for x in runs[name][on])
-                                for k in best[off]["split_ms"]})
-        print(name, f"step off / on {row['step_ratio']:.2f}x", {k: round(v, 2) for k, v in row["split_ratio"].items()})
+        best = lambda k, key: min(x[key] for x in runs[name][k])
+        split = lambda k, part: min(x["split_ms"][part] for x in runs[name][k])
+        # each setting against the first (jaxsph's default): < 1 means the default is faster
+        ratios = {k: dict(step=best(base, "ms_per_step") / best(k, "ms_per_step"),
+                          compile=best(base, "compile_s") / best(k, "compile_s"),
+                          split={p: split(base, p) / split(k, p) for p in runs[name][base][0]["split_ms"]})
+                  for k in settings[1:]}
+        row = dict(scene=name, particles=runs[name][base][0]["particles"], runs=runs[name], ratios=ratios)
+        for k, v in ratios.items():
+            print(name, f"{base} / {k}: step {v['step']:.2f}x, compile {v['compile']:.2f}x",
+                  {p: round(x, 2) for p, x in v["split"].items()})
         rows.append(row)
     print(write("xla_flags" + ("_small" if args.small else ""), dict(rounds=args.rounds, steps=args.steps, rows=rows),
                 *([args.results] if args.results else [])))

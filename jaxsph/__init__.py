@@ -7,8 +7,9 @@ solver (the step and the pure time loop), driver (chunks, output, resume), io (H
 Importing jaxsph enables float64 in JAX (``jax_enable_x64``): accuracy runs and the PPE need it;
 float32 runs ask for it per scene (``dtype="float32"``). ``jaxsph.compilation_cache()`` keeps
 compiled programs on disk, as ``jaxsph run`` does (call it first in a notebook). Importing
-jaxsph also turns off XLA's YNN fusions on the CPU, 2-5x slower on these programs
-(``jaxsph._xla``; ``JAXSPH_XLA_YNN=on`` keeps them): import jaxsph before running other JAX code.
+jaxsph also sets XLA's CPU options (``jaxsph._xla``: YNN fusions off, 2-5x slower on these
+programs, and the MLIR fusion emitters off, slower to compile; ``JAXSPH_XLA_YNN=on``,
+``JAXSPH_XLA_FUSION_EMITTERS=on`` keep them): import jaxsph before running other JAX code.
 """
 from . import _xla
 

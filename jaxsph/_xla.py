@@ -1,31 +1,56 @@
 """XLA's CPU options for jaxsph, set before JAX starts its CPU backend.
 
-jax 0.10's CPU compiler hands dot products, reductions and elementwise chains to YNNPACK
-fusions. On jaxsph's programs (per-particle stencils of 25-40 pairs and batched 3 x 3 algebra)
-they run 2-5x slower than XLA's own loops (benchmarks/README.md, "XLA's YNN fusions"): the PPE
-matvec 0.37 against 1.0 ms, SPH(2)'s batched products 2.7 against 13 ms on PySPH's dam break.
-Importing jaxsph therefore adds ``--xla_cpu_experimental_ynn_fusion_type=`` (an empty list: none)
-to ``XLA_FLAGS``, unless XLA_FLAGS already names that option or ``JAXSPH_XLA_YNN=on`` is set. The
-flag is read once, when JAX first compiles or places an array: in a process that has already run
-JAX code, import jaxsph before that (``ynn_disabled()`` says whether it took effect).
+Two switches, each ``on`` or ``off`` by an environment variable and read when jaxsph is imported:
+
+- ``JAXSPH_XLA_YNN`` (default off): jax 0.10's CPU compiler hands dot products, reductions and
+  elementwise chains to YNNPACK fusions. On jaxsph's programs (per-particle stencils of 25-40
+  pairs and batched 3 x 3 algebra) they run 2-5x slower than XLA's own loops (benchmarks/README.md,
+  "XLA's YNN fusions"): the PPE matvec 0.37 against 1.0 ms, SPH(2)'s batched products 2.7 against
+  13 ms on PySPH's dam break. Off adds ``--xla_cpu_experimental_ynn_fusion_type=`` (none).
+- ``JAXSPH_XLA_FUSION_EMITTERS`` (default off): XLA's MLIR fusion emitters. Off
+  (``--xla_cpu_use_fusion_emitters=false``) emits the fusions with XLA's older LLVM emitters: a
+  process's first compile of a step takes 0.6-0.86x the time (11.5 -> 9.9 s on PySPH's dam
+  break), and the step runs as fast within this machine's drift (best against best 0.78x,
+  1.14x, 0.98x on the dam break, the paper's tank, CADAM; benchmarks/README.md, "XLA's CPU
+  options").
+
+An option that XLA_FLAGS already names is left as the user set it. The flags are read once, when
+JAX first compiles or places an array: in a process that has already run JAX code, import jaxsph
+before that (``ynn_disabled()`` and ``fusion_emitters_disabled()`` say what took effect).
 """
 from __future__ import annotations
 
 import os
 
-OPTION = "xla_cpu_experimental_ynn_fusion_type"
-FLAG = f"--{OPTION}="
+# switch: (XLA option, its value when the switch is off, the switch's default)
+SWITCHES = {"JAXSPH_XLA_YNN": ("xla_cpu_experimental_ynn_fusion_type", "", "off"),
+            "JAXSPH_XLA_FUSION_EMITTERS": ("xla_cpu_use_fusion_emitters", "false", "off")}
+ON, OFF = ("1", "on", "true", "yes"), ("0", "off", "false", "no")
 
 
-def configure() -> bool:
-    """Adds FLAG to XLA_FLAGS (see the module docstring); True if it is there afterwards."""
-    flags = os.environ.get("XLA_FLAGS", "")
-    if OPTION in flags:
-        return FLAG in flags.split()
-    if os.environ.get("JAXSPH_XLA_YNN", "").strip().lower() in ("1", "on", "true", "yes"):
-        return False
-    os.environ["XLA_FLAGS"] = f"{flags} {FLAG}".strip()
-    return True
+def configure() -> dict:
+    """Adds the XLA options of the switches that are off to XLA_FLAGS (module docstring).
+    Returns {switch: "on" | "off" | "user"} ("user": XLA_FLAGS names the option itself)."""
+    out = {}
+    for switch, (option, value, default) in SWITCHES.items():
+        flags = os.environ.get("XLA_FLAGS", "")
+        if option in flags:
+            out[switch] = "user"
+            continue
+        setting = os.environ.get(switch, default).strip().lower()
+        if setting not in ON + OFF:
+            raise ValueError(f"{switch} must be on or off (or 1 / 0, true / false, yes / no), "
+                             f"got {os.environ[switch]!r}")
+        out[switch] = "on" if setting in ON else "off"
+        if out[switch] == "off":
+            os.environ["XLA_FLAGS"] = f"{flags} --{option}={value}".strip()
+    return out
+
+
+def _compiled_text(fn, *shapes) -> str:
+    import jax
+
+    return jax.jit(fn).lower(*shapes).compile().as_text()
 
 
 def ynn_disabled() -> bool:
@@ -36,5 +61,15 @@ def ynn_disabled() -> bool:
 
     a = jax.ShapeDtypeStruct((2000, 3, 3), jnp.float32)
     t = jax.ShapeDtypeStruct((2000, 25, 3), jnp.float32)
-    text = jax.jit(lambda m, v: jnp.einsum("nce,nke->nkc", m, v)).lower(a, t).compile().as_text()
-    return "__ynn_fusion" not in text
+    return "__ynn_fusion" not in _compiled_text(lambda m, v: jnp.einsum("nce,nke->nkc", m, v), a, t)
+
+
+def fusion_emitters_disabled() -> bool:
+    """Whether this process's CPU programs are compiled without the MLIR fusion emitters (a
+    scatter-add: those emitters wrap it in a fusion of its own, the older path expands it)."""
+    import jax
+    import jax.numpy as jnp
+
+    a = jax.ShapeDtypeStruct((100,), jnp.float32)
+    i = jax.ShapeDtypeStruct((300,), jnp.int32)
+    return "wrapped_scatter" not in _compiled_text(lambda a, i: a.at[i].add(1.0), a, i)
