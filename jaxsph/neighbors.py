@@ -13,6 +13,7 @@ must re-allocate (``allocate``) and redo the work.
 from __future__ import annotations
 
 import dataclasses
+from functools import partial
 from typing import Any
 
 import jax
@@ -47,6 +48,7 @@ class NeighborSearch:
     capacity_multiplier: float = 1.25
     packed: bool = True
     fns: Any = dataclasses.field(default=None, compare=False, hash=False, repr=False)
+    cells: Any = dataclasses.field(default=None, compare=False, hash=False, repr=False)
 
     def __post_init__(self):
         if not (np.isfinite(self.cutoff) and self.cutoff > 0):
@@ -65,17 +67,45 @@ class NeighborSearch:
             capacity_multiplier=self.capacity_multiplier,
             format=partition.NeighborListFormat.Dense)
         object.__setattr__(self, "fns", fns)
+        # jax-md's cell list for this box as its allocation makes one (the box in float32, cells
+        # of at least cutoff + skin, used where they are under a third of the box), one per
+        # search, so that lists of the same capacities are the same static data to jit
+        reach = self.cutoff + self.skin
+        usable = bool(np.all(reach < self.box32 / 3.0))
+        object.__setattr__(self, "cells", partition.cell_list(self.box32, reach, self.capacity_multiplier)
+                           if usable else None)
+
+    @property
+    def box32(self) -> np.ndarray:
+        """The box size (1, 2) as jax-md's neighbor list holds it (float32) [length]."""
+        return (np.asarray(self.upper, float) - np.asarray(self.lower, float)).astype(np.float32).reshape(1, -1)
 
     def _shifted(self, x, y):
         return jnp.stack([x - self.lower[0], y - self.lower[1]], axis=-1)
 
     def allocate(self, x, y, extra_capacity: int = 0) -> NeighborList:
-        """Builds a new list (host side, not jittable). x, y: (N,) [length]."""
-        x, y = jnp.asarray(x), jnp.asarray(y)
-        if bool(jnp.any(self.outside(x, y))):
+        """Builds a new list (host side, not jittable: its capacities come from the positions).
+        x, y: (N,) [length]; extra_capacity: added to the cell capacity and the slots per
+        particle, as in jax-md.
+
+        jax-md's list, element for element and with the same capacities (cell capacity: the
+        fullest cell x capacity_multiplier; slots: the fullest row x capacity_multiplier, at most
+        the candidates of 3 x 3 cells and N - 1), from two jitted programs (``_filling``,
+        ``_allocation``) where jax-md's allocation runs some 60 operations one by one, each
+        compiled on first use (benchmarks/README.md, "Neighbor allocation"). A box too small
+        for cells (jax-md's test: a cell under a third of the box) is left to jax-md."""
+        pos, outside, filling = _filling(self, jnp.asarray(x), jnp.asarray(y))
+        if bool(outside):
             raise ValueError("NeighborSearch.allocate: some particles lie outside the box "
                              f"lower={self.lower}, upper={self.upper}")
-        return self.fns.allocate(self._shifted(x, y), extra_capacity=extra_capacity)
+        if self.cells is None:
+            return self.fns.allocate(pos, extra_capacity=extra_capacity)
+        n = pos.shape[0]
+        cap = int(int(filling) * self.capacity_multiplier) + extra_capacity
+        idx, fullest, err = _allocation(self, pos, cap)
+        k = max(0, min(int(int(fullest) * self.capacity_multiplier + extra_capacity), idx.shape[1], n - 1))
+        return NeighborList(jnp.asarray(np.asarray(idx)[:, :k]), pos, err, cap, k, partition.NeighborListFormat.Dense,
+                            self.cutoff + self.skin, self.cells, self.fns.update)
 
     def update(self, x, y, nbrs: NeighborList) -> NeighborList:
         """Reuses or rebuilds ``nbrs`` for new positions (jittable). x, y: (N,).
@@ -94,20 +124,25 @@ class NeighborSearch:
         """``nbrs`` rebuilt at shifted positions pos (N, 2): capacity unchanged, overflow flags
         of the cell list and of the slots added to the list's error (sticky, as in jax-md)."""
         cl = nbrs.cell_list_fn.update(pos, nbrs.cell_list_capacity)
+        cand, inside = self._candidates(pos, cl)
+        idx, count = pack(cand, inside, nbrs.idx.shape[1])
+        err = nbrs.error.update(partition.PEC.CELL_LIST_OVERFLOW, cl.did_buffer_overflow)
+        err = err.update(partition.PEC.NEIGHBOR_LIST_OVERFLOW, jnp.max(count) > nbrs.max_occupancy)
+        return dataclasses.replace(nbrs, idx=idx.astype(nbrs.idx.dtype), reference_position=pos, error=err)
+
+    def _candidates(self, pos, cl):
+        """(cand (N, 9 C), inside (N, 9 C) bool): each particle's candidates from the 3 x 3 cells
+        around its own in the cell list ``cl`` (capacity C), hashed as jax-md hashes them (cells
+        wrap, as in jax-md; the distance test drops the far side), itself replaced by the
+        padding N; inside: a real candidate closer than cutoff + skin."""
         n = pos.shape[0]
         buf, cap = cl.id_buffer.shape[:2], cl.id_buffer.shape[2]
-        # the 3 x 3 cells around each particle's, hashed as jax-md hashes them (cells wrap, as
-        # in jax-md; the distance test drops the far side)
         c = jnp.mod(cl.particle_cell_id[:, None, :] + jnp.asarray(SHIFTS)[None], jnp.array(buf[::-1], jnp.int32))
         cand = cl.id_buffer.reshape(-1, cap)[(c[..., 0] + c[..., 1] * buf[1]).reshape(-1)].reshape(n, -1)
         cand = jnp.where(cand == jnp.arange(n, dtype=cand.dtype)[:, None], n, cand)
         xp, yp = jnp.pad(pos[:, 0], (0, 1)), jnp.pad(pos[:, 1], (0, 1))
         dx, dy = xp[cand] - pos[:, :1], yp[cand] - pos[:, 1:]
-        inside = (cand < n) & (dx * dx + dy * dy < (self.cutoff + self.skin) ** 2)
-        idx, count = pack(cand, inside, nbrs.idx.shape[1])
-        err = nbrs.error.update(partition.PEC.CELL_LIST_OVERFLOW, cl.did_buffer_overflow)
-        err = err.update(partition.PEC.NEIGHBOR_LIST_OVERFLOW, jnp.max(count) > nbrs.max_occupancy)
-        return dataclasses.replace(nbrs, idx=idx.astype(nbrs.idx.dtype), reference_position=pos, error=err)
+        return cand, (cand < n) & (dx * dx + dy * dy < (self.cutoff + self.skin) ** 2)
 
     def needs_rebuild(self, x, y, nbrs: NeighborList):
         """True where ``update`` will rebuild: some particle moved more than skin / 2."""
@@ -120,9 +155,35 @@ class NeighborSearch:
                 | (y < self.lower[1]) | (y >= self.upper[1]))
 
 
-def pack(cand, keep, k: int):
+@partial(jax.jit, static_argnums=0)
+def _filling(search: NeighborSearch, x, y):
+    """(pos (N, 2) shifted into the box, any particle outside it, the particles in the fullest
+    cell of ``search``'s cell list (jax-md's count; 0 without cells))."""
+    pos = search._shifted(x, y)
+    if search.cells is None:
+        return pos, jnp.any(search.outside(x, y)), 0
+    return pos, jnp.any(search.outside(x, y)), jnp.max(partition.count_cell_filling(pos, search.box32,
+                                                                                  search.cutoff + search.skin))
+
+
+@partial(jax.jit, static_argnums=(0, 2))
+def _allocation(search: NeighborSearch, pos, cell_capacity: int):
+    """(idx (N, 9 C), the fullest row's pairs, error): every particle's candidates inside cutoff +
+    skin packed to the front of all 9 C slots its 3 x 3 cells of capacity C hold (a list cut to
+    its first k slots is the list of k slots), and the cell list's overflow as jax-md's error."""
+    cl = search.cells.update(pos, cell_capacity)
+    cand, inside = search._candidates(pos, cl)
+    idx, count = pack(cand, inside, cand.shape[1], cumsum=True)
+    err = partition.PartitionError(jnp.zeros((), jnp.uint8)).update(partition.PEC.CELL_LIST_OVERFLOW,
+                                                                     cl.did_buffer_overflow)
+    return idx.astype(jnp.int32), jnp.max(count), err
+
+
+def pack(cand, keep, k: int, cumsum: bool = False):
     """(idx (N, k), count (N,)): each row's kept candidates (cand (N, C) int, keep (N, C) bool)
     moved to the front in row order, padding N after them; count before truncation to k.
+    cumsum: the prefix sum by jnp.cumsum, which compiles in half the time (an allocation's
+    one-off use; 0.37 against 0.76 s on PySPH's dam break).
 
     One scatter with flat int32 indices (int64 past 2^31 entries), the dropped entries sent out of bounds (mode "drop"):
     on a (23,618, 99) candidate table 30 ms against 58 for the same scatter with (row, rank)
@@ -131,7 +192,8 @@ def pack(cand, keep, k: int):
     itype = jnp.int32 if n * (k + 1) < 2**31 else jnp.int64  # flat indices
     # the prefix sum as a work-efficient scan: 2-4x faster than jnp.cumsum (a reduce-window)
     # on a (23,618, 41-99) table on this project's 2-core CPU
-    rank = jax.lax.associative_scan(jnp.add, keep.astype(itype), axis=1) - 1
+    ranks = (lambda v: jnp.cumsum(v, axis=1)) if cumsum else (lambda v: jax.lax.associative_scan(jnp.add, v, axis=1))
+    rank = ranks(keep.astype(itype)) - 1
     flat = jnp.where(keep & (rank < k), jnp.arange(n, dtype=itype)[:, None] * k + rank, n * k)
     out = jnp.full(n * k, n, cand.dtype).at[flat.reshape(-1)].set(cand.reshape(-1), mode="drop")
     return out.reshape(n, k), rank[:, -1] + 1

@@ -97,6 +97,31 @@ def test_packed_rebuild_is_jax_mds_list_element_for_element(case):
         assert list_pairs(a) == brute_force_pairs(x2, y2, CUT + SEARCH.skin)
 
 
+@pytest.mark.parametrize("extra", [0, 4])
+def test_allocation_is_jax_mds_list_element_for_element(extra):
+    """NeighborSearch.allocate (two jitted programs) against jax-md's own allocation: the same idx,
+    slot for slot, the same cell capacity, slots, cell size and error, for a random cloud, a
+    clustered one (a crowded cell) and a lattice on the cell boundaries (cells of 12 / 9 = 4/3: jax-md
+    bins in a float32 box), with and without extra capacity; a list of each updates alike."""
+    x, y = cloud(6)
+    xc, yc = x.copy(), y.copy()
+    xc[:100] = 3.0 + 0.1 * (xc[:100] - 6.0) / 6.0  # a cluster: one cell far fuller than the rest
+    lx, ly = (v.ravel() for v in np.meshgrid(np.arange(1, 35) / 3, np.arange(1, 29) / 3))
+    for px, py in ((x, y), (xc, yc), (lx, ly)):
+        a = SEARCH.allocate(px, py, extra_capacity=extra)
+        b = SEARCH.fns.allocate(SEARCH._shifted(jnp.asarray(px), jnp.asarray(py)), extra_capacity=extra)
+        np.testing.assert_array_equal(np.asarray(a.idx), np.asarray(b.idx))
+        np.testing.assert_array_equal(np.asarray(a.reference_position), np.asarray(b.reference_position))
+        assert (a.cell_list_capacity, a.max_occupancy, a.cell_size, int(a.error.code)) == \
+            (b.cell_list_capacity, b.max_occupancy, b.cell_size, int(b.error.code))
+        x2 = px + 0.4 * np.sign(np.sin(np.arange(px.size)))
+        np.testing.assert_array_equal(np.asarray(update(x2, py, a).idx), np.asarray(update(x2, py, b).idx))
+    assert list_pairs(SEARCH.allocate(x, y)) == brute_force_pairs(x, y, CUT + SEARCH.skin)
+    tiny = NeighborSearch((0.0, 0.0), (1.0, 1.0), 0.5)  # cells under a third of the box: jax-md's own
+    assert tiny.cells is None and list_pairs(tiny.allocate(x[:20] / 12, y[:20] / 10)) == \
+        brute_force_pairs(x[:20] / 12, y[:20] / 10, 0.5)
+
+
 def test_jaxsph_imports_only_the_cell_lists_of_jax_md():
     """jaxsph._jaxmd: a fresh ``import jaxsph`` loads jax_md.partition and space, not the rest of
     jax-md (8-11 s here); ``import jax_md`` after it still reaches every submodule, lazily."""

@@ -232,6 +232,17 @@ def test_neighbor_rebuild_benchmark_smoke(tmp_path):
     assert all(b["status"] == 0 and b["rebuild_ms"] > 0 for b in row["builds"].values())
 
 
+def test_neighbor_allocation_benchmark_smoke(tmp_path):
+    """benchmarks/neighbor_allocation.py at tiny size: jaxsph's and jax-md's allocations, each in
+    a fresh process, give the same list, and the script writes its JSON."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "neighbor_allocation.py"), "--small", "--rounds", "1",
+                        "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    (row,) = json.loads((tmp_path / "neighbor_allocation_small.json").read_text())["rows"]
+    assert row["same_list"] and row["first_ratio"] > 0
+    assert all(o["first_s"] > 0 and o["again_s"] > 0 and o["error"] == 0 for v in row["runs"].values() for o in v)
+
+
 def test_ppe_precision_benchmark_smoke(tmp_path):
     """benchmarks/ppe_precision.py at tiny size: float64 and refined solves of the same captured
     system reach the tolerance (float64 true residual) without the fallback, and a chunk with
