@@ -118,7 +118,10 @@ def test_preconditioner_is_linear_with_a_transpose_and_leaves_the_gradient_alone
     np.testing.assert_allclose(float(jnp.vdot(m(x), y)), float(jnp.vdot(x, mt(y)[0])), rtol=1e-10)
 
     def loss(scale, multi):
-        r, _ = pressure.solve(ppe._replace(rhs=ppe.rhs * scale), s.p, method="bicgstab", tol=1e-11, maxiter=3000,
+        # tol 1e-12: at 1e-11 Jacobi's gradient lay 0.7-1.1e-7 from the exact one (the transposed
+        # solve's error, up to the condition number x tol; which side of 1e-7 depended on XLA's
+        # summation order); at 1e-12 1.6e-8 or less
+        r, _ = pressure.solve(ppe._replace(rhs=ppe.rhs * scale), s.p, method="bicgstab", tol=1e-12, maxiter=3000,
                               multigrid=(g, s.xi, s.zeta) if multi else None)
         return jnp.sum(jnp.sin(r.x / 1e4) * w), r.x
 
@@ -180,7 +183,10 @@ def test_refined_solve_keeps_the_float64_answer_and_gradient(system):
     w = jnp.where(ppe.unknown, jnp.arange(s.p.size), 0.0) / s.p.size
 
     def loss(scale):
-        r, _ = pressure.solve(ppe._replace(rhs=ppe.rhs * scale), s.p, method="bicgstab", tol=1e-11, maxiter=3000,
+        # tol 1e-12: at 1e-11 Jacobi's gradient lay 0.7-1.1e-7 from the exact one (the transposed
+        # solve's error, up to the condition number x tol; which side of 1e-7 depended on XLA's
+        # summation order); at 1e-12 1.6e-8 or less
+        r, _ = pressure.solve(ppe._replace(rhs=ppe.rhs * scale), s.p, method="bicgstab", tol=1e-12, maxiter=3000,
                               multigrid=mgr, precision="refined")
         return jnp.sum(jnp.sin(r.x / 1e4) * w), r.x
 
