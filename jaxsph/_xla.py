@@ -9,8 +9,8 @@ Two switches, each ``on`` or ``off`` by an environment variable and read when ja
   13 ms on PySPH's dam break. Off adds ``--xla_cpu_experimental_ynn_fusion_type=`` (none).
 - ``JAXSPH_XLA_FUSION_EMITTERS`` (default off): XLA's MLIR fusion emitters. Off
   (``--xla_cpu_use_fusion_emitters=false``) emits the fusions with XLA's older LLVM emitters: a
-  process's first compile of a step takes 0.6-0.86x the time (11.5 -> 9.9 s on PySPH's dam
-  break), and the step runs as fast within this machine's drift (best against best 0.78x,
+  process's first compile of a step takes 0.59-0.86x the time (11.5 -> 9.9 s on PySPH's dam
+  break), and the step runs as fast within this machine's drift (best against best 0.77x,
   1.14x, 0.98x on the dam break, the paper's tank, CADAM; benchmarks/README.md, "XLA's CPU
   options").
 

@@ -191,7 +191,9 @@ def pack(cand, keep, k: int, cumsum: bool = False):
     n = cand.shape[0]
     itype = jnp.int32 if n * (k + 1) < 2**31 else jnp.int64  # flat indices
     # the prefix sum as a work-efficient scan: 2-4x faster than jnp.cumsum (a reduce-window)
-    # on a (23,618, 41-99) table on this project's 2-core CPU
+    # on a (23,618, 41-99) table on this project's 2-core CPU, measured with XLA's former CPU
+    # options; with jaxsph._xla's current ones a one-off (23,618, 108) pack ran 178 ms with it
+    # against 130 ms with jnp.cumsum (benchmarks/README.md, "Neighbor allocation"), not re-measured per step
     ranks = (lambda v: jnp.cumsum(v, axis=1)) if cumsum else (lambda v: jax.lax.associative_scan(jnp.add, v, axis=1))
     rank = ranks(keep.astype(itype)) - 1
     flat = jnp.where(keep & (rank < k), jnp.arange(n, dtype=itype)[:, None] * k + rank, n * k)
