@@ -160,10 +160,9 @@ def _filling(search: NeighborSearch, x, y):
     """(pos (N, 2) shifted into the box, any particle outside it, the particles in the fullest
     cell of ``search``'s cell list (jax-md's count; 0 without cells))."""
     pos = search._shifted(x, y)
-    if search.cells is None:
-        return pos, jnp.any(search.outside(x, y)), 0
-    return pos, jnp.any(search.outside(x, y)), jnp.max(partition.count_cell_filling(pos, search.box32,
-                                                                                  search.cutoff + search.skin))
+    fullest = 0 if search.cells is None else jnp.max(partition.count_cell_filling(pos, search.box32,
+                                                                                search.cutoff + search.skin))
+    return pos, jnp.any(search.outside(x, y)), fullest
 
 
 @partial(jax.jit, static_argnums=(0, 2))
