@@ -220,7 +220,9 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
     opt = optax.adam(learning_rate) if optimizer == "adam" else optax.lbfgs()
     update = jax.jit(lambda g, s, z, v: opt.update(g, s, z) if optimizer == "adam" else
                      opt.update(g, s, z, value=v, grad=g, value_fn=value_only))
-    z = _to_unbounded(jax.tree.map(jnp.asarray, theta0), bounds)
+    # strongly typed from the start: a Python float would give weak-typed z, and the optimizer's
+    # first update (strong) would then compile the gradient and the update a second time
+    z = _to_unbounded(jax.tree.map(lambda x: jnp.asarray(x, jnp.asarray(x).dtype), theta0), bounds)
     opt_state = opt.init(z)
     history, thetas, gnorms = [], [], []
     k_first, done, wall0 = 0, False, 0.0

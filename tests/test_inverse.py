@@ -22,6 +22,20 @@ def test_fit_recovers_the_minimum_inside_the_bounds(optimizer, lr, iterations):
     assert res.loss[-1] < 1e-6 < res.loss[0]
 
 
+@pytest.mark.parametrize("optimizer,traces", [("adam", 1), ("lbfgs", 2)])
+def test_a_fit_from_python_floats_traces_its_loss_once_per_program(optimizer, traces):
+    """theta0 of Python floats (as grid points are) gives the same programs as the updates' arrays:
+    the gradient (and L-BFGS's line-search value) traced and compiled once, not again at iteration 1."""
+    calls = []
+
+    def loss(th):
+        calls.append(1)  # runs when jax traces the loss, not when a compiled program runs
+        return quadratic(jnp.asarray(0.3))(th)
+
+    inverse.fit(loss, {"a": 0.0, "b": 0.5}, optimizer=optimizer, iterations=3, bounds={"a": (-1.0, 1.0), "b": None})
+    assert len(calls) == traces
+
+
 def test_bounds_hold_when_the_minimum_lies_outside():
     res = inverse.fit(quadratic(jnp.asarray([3.0, 0.0])), {"a": jnp.zeros(2), "b": 1.0}, iterations=200,
                       learning_rate=0.2, bounds={"a": (-1.0, 1.0), "b": None})
