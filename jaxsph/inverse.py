@@ -191,6 +191,48 @@ def _load_checkpoint(path: Path, fingerprint, z, opt_state, theta0):
                 int(f["k_next"]), bool(f["done"]), float(f["wall_s"]))
 
 
+class _CompiledOnce:
+    """``fn`` (jitted) compiled ahead of time at its first call, for that call's argument shapes,
+    then only run: no retrace from another thread's context (L-BFGS's callbacks, ``_host_loss``),
+    and nothing compiled for a fit that stops before its first evaluation (``check``)."""
+
+    def __init__(self, fn):
+        self.fn, self._compiled = fn, None
+
+    def compiled(self, *args):
+        if self._compiled is None:
+            self._compiled = self.fn.lower(*args).compile()
+        return self._compiled
+
+    def __call__(self, *args):
+        return self.compiled(*args)(*args)
+
+
+def _host_loss(value_and_grad, z):
+    """z -> loss for L-BFGS's line search, which takes the loss and its gradient inside the
+    compiled update: host callbacks to ``fit``'s compiled gradient (``value_and_grad``, a
+    ``_CompiledOnce``), so that the update's program holds no second copy of the
+    simulation and its adjoint (with it the update took twice the gradient's compile: 38 against
+    15 s on the sloshing twin of benchmarks/inverse.py)."""
+    def shapes():  # (the loss, the gradient) as compiled (called when the update is traced)
+        (value, _), grads = value_and_grad.compiled(z).out_info
+        return jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype), (value, grads))
+
+    def host_value_and_grad(z):
+        (value, _), g = value_and_grad(z)
+        return np.asarray(value), jax.tree.map(np.asarray, g)
+
+    @jax.custom_vjp
+    def value_fn(z):
+        return jax.pure_callback(lambda z: host_value_and_grad(z)[0], shapes()[0], z)
+
+    def forward(z):
+        return jax.pure_callback(host_value_and_grad, shapes(), z)
+
+    value_fn.defvjp(forward, lambda g, ct: (jax.tree.map(lambda x: ct * x, g),))
+    return value_fn
+
+
 def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float = 0.05,
         iterations: int = 50, bounds=None, tol: float = 0.0, check: Callable | None = None,
         progress: bool = False, checkpoint=None) -> FitResult:
@@ -215,14 +257,14 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
     bounds = jax.tree.map(lambda _: None, theta0) if bounds is None else bounds
     _check_bounds(theta0, bounds)
     theta_of = lambda z: _to_bounded(z, bounds)
-    value_and_grad = jax.jit(jax.value_and_grad(lambda z: loss(theta_of(z)), has_aux=True))
-    value_only = jax.jit(lambda z: loss(theta_of(z))[0])
-    opt = optax.adam(learning_rate) if optimizer == "adam" else optax.lbfgs()
-    update = jax.jit(lambda g, s, z, v: opt.update(g, s, z) if optimizer == "adam" else
-                     opt.update(g, s, z, value=v, grad=g, value_fn=value_only))
-    # strongly typed from the start: a Python float would give weak-typed z, and the optimizer's
-    # first update (strong) would then compile the gradient and the update a second time
+    # strongly typed from the start (a Python float gives weak-typed z, and the optimizer's first
+    # update, strong, would compile the gradient a second time), compiled once (``_CompiledOnce``)
     z = _to_unbounded(jax.tree.map(lambda x: jnp.asarray(x, jnp.asarray(x).dtype), theta0), bounds)
+    value_and_grad = _CompiledOnce(jax.jit(jax.value_and_grad(lambda z: loss(theta_of(z)), has_aux=True)))
+    opt = optax.adam(learning_rate) if optimizer == "adam" else optax.lbfgs()
+    value_fn = _host_loss(value_and_grad, z) if optimizer == "lbfgs" else None
+    update = jax.jit(lambda g, s, z, v: opt.update(g, s, z) if optimizer == "adam" else
+                     opt.update(g, s, z, value=v, grad=g, value_fn=value_fn))
     opt_state = opt.init(z)
     history, thetas, gnorms = [], [], []
     k_first, done, wall0 = 0, False, 0.0

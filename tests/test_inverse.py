@@ -22,18 +22,19 @@ def test_fit_recovers_the_minimum_inside_the_bounds(optimizer, lr, iterations):
     assert res.loss[-1] < 1e-6 < res.loss[0]
 
 
-@pytest.mark.parametrize("optimizer,traces", [("adam", 1), ("lbfgs", 2)])
-def test_a_fit_from_python_floats_traces_its_loss_once_per_program(optimizer, traces):
-    """theta0 of Python floats (as grid points are) gives the same programs as the updates' arrays:
-    the gradient (and L-BFGS's line-search value) traced and compiled once, not again at iteration 1."""
+@pytest.mark.parametrize("optimizer", ["adam", "lbfgs"])
+def test_a_fit_from_python_floats_traces_its_loss_once(optimizer):
+    """theta0 of Python floats (as grid points are) gives the same program as the updates' arrays:
+    the gradient traced and compiled once, not again at iteration 1; L-BFGS's line search calls
+    that program back instead of holding a copy of the loss in its own."""
     calls = []
 
     def loss(th):
         calls.append(1)  # runs when jax traces the loss, not when a compiled program runs
         return quadratic(jnp.asarray(0.3))(th)
 
-    inverse.fit(loss, {"a": 0.0, "b": 0.5}, optimizer=optimizer, iterations=3, bounds={"a": (-1.0, 1.0), "b": None})
-    assert len(calls) == traces
+    res = inverse.fit(loss, {"a": 0.0, "b": 0.5}, optimizer=optimizer, iterations=3, bounds={"a": (-1.0, 1.0), "b": None})
+    assert len(calls) == 1 and res.loss[-1] < res.loss[0]
 
 
 def test_bounds_hold_when_the_minimum_lies_outside():
