@@ -258,20 +258,23 @@ def test_ppe_precision_benchmark_smoke(tmp_path):
 
 
 def test_xla_flags_benchmark_smoke(tmp_path):
-    """benchmarks/xla_flags.py at tiny size: one child process per setting, each taking effect in
-    its child (YNN fusions and MLIR fusion emitters off by default, on with JAXSPH_XLA_YNN=on and
-    JAXSPH_XLA_FUSION_EMITTERS=on), the same iterations, and the script writes its JSON."""
+    """benchmarks/xla_flags.py at tiny size with two of its settings (each child compiles its scene
+    five times under its own flags, uncached: 35-45 s a setting; every switch's effect in a child
+    is tested in tests/test_xla.py): one child process per setting, each taking effect in its
+    child (YNN fusions off by default, on with JAXSPH_XLA_YNN=on), the same iterations, and the
+    script writes its JSON."""
     r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "xla_flags.py"), "--small", "--steps", "2",
-                        "--rounds", "1", "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+                        "--rounds", "1", "--settings", "jaxsph's default", "ynn on", "--results", str(tmp_path)],
+                       capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     (row,) = json.loads((tmp_path / "xla_flags_small.json").read_text())["rows"]
-    (base,), (ynn,), (emit,) = row["runs"].values()
-    assert base["ynn_disabled"] and not ynn["ynn_disabled"] and emit["ynn_disabled"]
-    assert base["fusion_emitters_disabled"] and ynn["fusion_emitters_disabled"] and not emit["fusion_emitters_disabled"]
-    for o in (base, ynn, emit):
+    (base,), (ynn,) = row["runs"].values()
+    assert base["ynn_disabled"] and not ynn["ynn_disabled"]
+    assert base["fusion_emitters_disabled"] and ynn["fusion_emitters_disabled"]
+    for o in (base, ynn):
         assert o["status"] == 0 and abs(o["ppe_iterations_mean"] - base["ppe_iterations_mean"]) <= 1
         assert o["compile_s"] > 0 and o["trace_lower_s"] > 0 and all(v > 0 for v in o["split_ms"].values())
-    assert set(row["ratios"]) == {"ynn on", "fusion emitters on"} and row["ratios"]["ynn on"]["step"] > 0
+    assert set(row["ratios"]) == {"ynn on"} and row["ratios"]["ynn on"]["step"] > 0
 
 
 def test_materialize_benchmark_smoke(tmp_path):
