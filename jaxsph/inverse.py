@@ -192,20 +192,39 @@ def _load_checkpoint(path: Path, fingerprint, z, opt_state, theta0):
 
 
 class _CompiledOnce:
-    """``fn`` (jitted) compiled ahead of time at its first call, for that call's argument shapes,
+    """``fn`` (jitted) compiled ahead of time at its first call for each set of argument shapes,
     then only run: no retrace from another thread's context (L-BFGS's callbacks, ``_host_loss``),
     and nothing compiled for a fit that stops before its first evaluation (``check``)."""
 
     def __init__(self, fn):
-        self.fn, self._compiled = fn, None
+        self.fn, self._compiled = fn, {}
 
     def compiled(self, *args):
-        if self._compiled is None:
-            self._compiled = self.fn.lower(*args).compile()
-        return self._compiled
+        leaves, tree = jax.tree.flatten(args)
+        key = (tree, tuple((jnp.shape(x), jnp.result_type(x)) for x in leaves))
+        if key not in self._compiled:
+            self._compiled[key] = self.fn.lower(*args).compile()
+        return self._compiled[key]
 
     def __call__(self, *args):
         return self.compiled(*args)(*args)
+
+
+_GRADIENTS: dict = {}  # (loss, repr(bounds)) -> _CompiledOnce, the last GRADIENTS_KEPT
+GRADIENTS_KEPT = 4
+
+
+def _gradient(loss: Callable, bounds) -> _CompiledOnce:
+    """z -> ((loss, aux), d loss / d z) for theta = ``_to_bounded(z, bounds)``, compiled once per
+    loss and bounds in a process: the starts of ``multistart`` and a fit continued with the same
+    loss share one compile (the last GRADIENTS_KEPT are kept)."""
+    key = (loss, repr(bounds))
+    if key not in _GRADIENTS:
+        while len(_GRADIENTS) >= GRADIENTS_KEPT:
+            _GRADIENTS.pop(next(iter(_GRADIENTS)))
+        _GRADIENTS[key] = _CompiledOnce(jax.jit(jax.value_and_grad(lambda z: loss(_to_bounded(z, bounds)),
+                                                                   has_aux=True)))
+    return _GRADIENTS[key]
 
 
 def _host_loss(value_and_grad, z):
@@ -248,7 +267,8 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
     other arguments (optimizer, learning_rate, iterations, tol, bounds, theta0) are refused
     (ValueError). The loss itself is not recorded: a changed loss needs a new file.
     Raises FitError (see the module docstring), carrying the iterations done so far in
-    ``FitError.partial`` (and, with a checkpoint, on disk).
+    ``FitError.partial`` (and, with a checkpoint, on disk). The gradient is traced and compiled
+    once per loss and bounds in a process (``_gradient``); L-BFGS's line search calls it back.
     """
     if optimizer not in ("adam", "lbfgs"):
         raise ValueError(f"optimizer must be 'adam' or 'lbfgs', got {optimizer!r}")
@@ -260,7 +280,7 @@ def fit(loss: Callable, theta0, *, optimizer: str = "adam", learning_rate: float
     # strongly typed from the start (a Python float gives weak-typed z, and the optimizer's first
     # update, strong, would compile the gradient a second time), compiled once (``_CompiledOnce``)
     z = _to_unbounded(jax.tree.map(lambda x: jnp.asarray(x, jnp.asarray(x).dtype), theta0), bounds)
-    value_and_grad = _CompiledOnce(jax.jit(jax.value_and_grad(lambda z: loss(theta_of(z)), has_aux=True)))
+    value_and_grad = _gradient(loss, bounds)
     opt = optax.adam(learning_rate) if optimizer == "adam" else optax.lbfgs()
     value_fn = _host_loss(value_and_grad, z) if optimizer == "lbfgs" else None
     update = jax.jit(lambda g, s, z, v: opt.update(g, s, z) if optimizer == "adam" else

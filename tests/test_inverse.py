@@ -25,16 +25,22 @@ def test_fit_recovers_the_minimum_inside_the_bounds(optimizer, lr, iterations):
 @pytest.mark.parametrize("optimizer", ["adam", "lbfgs"])
 def test_a_fit_from_python_floats_traces_its_loss_once(optimizer):
     """theta0 of Python floats (as grid points are) gives the same program as the updates' arrays:
-    the gradient traced and compiled once, not again at iteration 1; L-BFGS's line search calls
-    that program back instead of holding a copy of the loss in its own."""
+    the gradient traced and compiled once, not again at iteration 1, nor for a second fit of the
+    same loss and bounds (multistart's starts); L-BFGS's line search calls that program back
+    instead of holding a copy of the loss in its own."""
     calls = []
 
     def loss(th):
         calls.append(1)  # runs when jax traces the loss, not when a compiled program runs
         return quadratic(jnp.asarray(0.3))(th)
 
-    res = inverse.fit(loss, {"a": 0.0, "b": 0.5}, optimizer=optimizer, iterations=3, bounds={"a": (-1.0, 1.0), "b": None})
+    bounds = {"a": (-1.0, 1.0), "b": None}
+    res = inverse.fit(loss, {"a": 0.0, "b": 0.5}, optimizer=optimizer, iterations=3, bounds=bounds)
     assert len(calls) == 1 and res.loss[-1] < res.loss[0]
+    again = inverse.fit(loss, {"a": 0.5, "b": 0.0}, optimizer=optimizer, iterations=2, bounds=dict(bounds))
+    assert len(calls) == 1 and again.loss[-1] < again.loss[0]  # the same loss and bounds: compiled once
+    inverse.fit(loss, {"a": 0.5, "b": 0.0}, optimizer=optimizer, iterations=1, bounds={"a": (-2.0, 2.0), "b": None})
+    assert len(calls) == 2  # other bounds: another program
 
 
 def test_bounds_hold_when_the_minimum_lies_outside():
