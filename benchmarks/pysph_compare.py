@@ -30,6 +30,7 @@ Writes results/pysph_compare.json.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import os
@@ -169,6 +170,9 @@ def main():
     ap.add_argument("--ppe-precisions", nargs="+", default=[None], choices=("float64", "refined"),
                     help="jaxsph's Config.ppe_precision, each run in turn (default: the Config default); "
                          "results keyed <precond>[_tol<T>][_slots<F>]_<precision>")
+    ap.add_argument("--neighbor-rooms", type=float, nargs="+", default=[None],
+                    help="jaxsph's Config.neighbor_room, each run in turn (default: the Config default, 1.25); "
+                         "results keyed <precond>[_tol<T>][_slots<F>][_<precision>]_room<R>")
     ap.add_argument("--split", type=int, default=0, metavar="STEPS",
                     help="also split a jaxsph step's cost (common.step_split after 2 x STEPS steps from rest)")
     ap.add_argument("--skip-pysph", action="store_true", help="jaxsph only (the suite's smoke run)")
@@ -198,16 +202,14 @@ def main():
         dt = out["dt_sisph_taken"] = (runs[1]["tf"] - runs[0]["tf"]) / (runs[1]["steps"] - runs[0]["steps"])
     out["dt_jaxsph_max"] = dt
     keys = []
-    for p in args.preconds:
-        for tol in args.ppe_tols:
-            for slots in args.support_slots:
-                for prec in args.ppe_precisions:
-                    key = p + ("" if tol is None else f"_tol{tol:g}") + ("" if slots is None else f"_slots{slots:g}") + (
-                        "" if prec is None else f"_{prec}")
-                    out["jaxsph"][key] = run_jaxsph(args.dx, dt, args.t[1], p, ppe_tol=tol, support_slots=slots,
-                                                    ppe_precision=prec)
-                    keys.append(key)
-                    print("jaxsph 2nd-1st", key, out["jaxsph"][key], flush=True)
+    for p, tol, slots, prec, room in itertools.product(args.preconds, args.ppe_tols, args.support_slots,
+                                                       args.ppe_precisions, args.neighbor_rooms):
+        key = p + ("" if tol is None else f"_tol{tol:g}") + ("" if slots is None else f"_slots{slots:g}") + (
+            "" if prec is None else f"_{prec}") + ("" if room is None else f"_room{room:g}")
+        out["jaxsph"][key] = run_jaxsph(args.dx, dt, args.t[1], p, ppe_tol=tol, support_slots=slots,
+                                        ppe_precision=prec, neighbor_room=room)
+        keys.append(key)
+        print("jaxsph 2nd-1st", key, out["jaxsph"][key], flush=True)
     if args.split:
         out["jaxsph_split"] = {p + ("" if prec is None else f"_{prec}"): step_split(
             scene(args.dx, dt, p, ppe_precision=prec), args.split) for p in args.preconds for prec in args.ppe_precisions}
@@ -221,7 +223,8 @@ def main():
     print(json.dumps(out["ratios"], indent=1))
     tols = "".join(f"_tol{t:g}" for t in args.ppe_tols if t is not None) + "".join(
         f"_slots{f:g}" for f in args.support_slots if f is not None) + "".join(
-        f"_{q}" for q in args.ppe_precisions if q is not None)
+        f"_{q}" for q in args.ppe_precisions if q is not None) + "".join(
+        f"_room{r:g}" for r in args.neighbor_rooms if r is not None)
     print(write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else "") + tols, out, args.results))
 
 

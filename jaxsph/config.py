@@ -194,7 +194,13 @@ class Config:
     dt_min a floor below which the run stops.
     gauges: ((name, x), ...) water-level gauges recorded every step (jaxsph.gauges: a column
     integral of fluid volume under a 1D M4 kernel of smoothing length gauge_h d0 [x d0]).
-    skin: Verlet skin of the neighbor list (x d0). neighbor_build: how a rebuild packs the pairs,
+    skin: Verlet skin of the neighbor list (x d0). neighbor_room (>= 1): the spare capacity a new
+    list is allocated with, slots per particle and particles per cell, over the fullest row and
+    cell (jax-md's capacity_multiplier; 1.25, jax-md's default). An overflow later costs a redone
+    chunk and a compile for the grown list: PySPH's dam break overflowed its cells at step 50 and
+    its slots at step 75 at 1.25 and never in 0.1 s at 1.5, the whole 0.1 s after the first
+    compile 22.7 against 6.5 us per particle-step, a step as fast (the same 25 steps 3.46 against
+    3.53 s; benchmarks/README.md "Against PySPH"). neighbor_build: how a rebuild packs the pairs,
     "packed" (``NeighborSearch.update``: jax-md's cell list, one flat scatter) or "jax-md" (its
     own Dense rebuild, 2.2-2.6x slower on the dam breaks); the same list either way. support_slots: the fraction of the list's
     slots per particle the step keeps, holding each particle's pairs inside the kernel support 2h
@@ -259,6 +265,7 @@ class Config:
     gauges: tuple[tuple[str, float], ...] = ()
     gauge_h: float = 1.0
     skin: float = 0.3
+    neighbor_room: float = 1.25
     neighbor_build: str = "packed"
     support_slots: float = 0.75
     dtype: str = "float64"
@@ -339,6 +346,8 @@ class Config:
             raise ValueError(f"Config.support_slots must be a fraction in (0, 1], got {self.support_slots!r}")
         if self.skin < 0:
             raise ValueError(f"Config.skin must be >= 0, got {self.skin!r}")
+        if not (np.isfinite(self.neighbor_room) and self.neighbor_room >= 1):
+            raise ValueError(f"Config.neighbor_room must be a spare-capacity factor >= 1, got {self.neighbor_room!r}")
         if self.neighbor_build not in NEIGHBOR_BUILDS:
             raise ValueError(f"Config.neighbor_build must be one of {NEIGHBOR_BUILDS}, got {self.neighbor_build!r}")
         if self.ppe_maxiter < 1:

@@ -41,9 +41,11 @@ from .neighbors import NeighborSearch, overflowed, pair_mask
 
 
 def search_for(config: Config) -> NeighborSearch:
-    """The neighbor search a configuration implies (cutoff 2h, skin in units of d0)."""
+    """The neighbor search a configuration implies (cutoff 2h, skin in units of d0, spare capacity
+    ``Config.neighbor_room``)."""
     return NeighborSearch(config.box_lower, config.box_upper, kernels.SUPPORT * config.h,
-                          skin=config.skin * config.d0, packed=config.neighbor_build == "packed")
+                          skin=config.skin * config.d0, capacity_multiplier=config.neighbor_room,
+                          packed=config.neighbor_build == "packed")
 
 
 def pair_slots(config: Config, nbrs) -> int | None:

@@ -324,6 +324,22 @@ def test_capacity_request_beyond_the_cell_list_grows_the_cells():
     assert capped.idx.shape[1] == width and search.update(scene.state.xi, moved, capped).idx.shape[1] == width
 
 
+def test_neighbor_room_sizes_a_new_list_and_is_checked():
+    """Config.neighbor_room is the spare capacity of a new list (slots and cells over the fullest
+    row and cell; jax-md's 1.25 by default); below 1 it is refused, naming the field."""
+    lists = {}
+    for room in (1.25, 1.5):
+        scene = scenes.hydrostatic(neighbor_room=room, **ARGS)
+        search = jaxsph.solver.search_for(scene.config)
+        assert search.capacity_multiplier == room
+        lists[room] = driver._allocate(search, scene.state)
+    a, b = lists[1.25], lists[1.5]
+    assert b.max_occupancy >= 1.15 * a.max_occupancy and b.cell_list_capacity >= 1.15 * a.cell_list_capacity
+    assert not bool(b.did_buffer_overflow)
+    with pytest.raises(ValueError, match="Config.neighbor_room must be .* >= 1, got 0.9"):
+        scenes.hydrostatic(neighbor_room=0.9, **ARGS)
+
+
 def test_resume_keeps_each_particles_relaxation_target(tmp_path):
     """relaxation_target="initial": the target is state (each particle's first-step density), so a
     resumed run must read it back from the snapshot; resumed = uninterrupted, bit for bit."""
