@@ -198,9 +198,10 @@ class Config:
     list is allocated with, slots per particle and particles per cell, over the fullest row and
     cell (jax-md's capacity_multiplier; 1.25, jax-md's default). An overflow later costs a redone
     chunk and a compile for the grown list: PySPH's dam break overflowed its cells at step 50 and
-    its slots at step 75 at 1.25 and never in 0.1 s at 1.5, the whole 0.1 s after the first
-    compile 22.7 against 6.5 us per particle-step, a step as fast (the same 25 steps 3.46 against
-    3.53 s; benchmarks/README.md "Against PySPH"). neighbor_build: how a rebuild packs the pairs,
+    its slots at step 75 at 1.25 and never in 0.1 s at 1.5: the whole 0.1 s after the first
+    compile 0.27-0.29x the time (25.7 against 6.9 us per particle-step), a step 1.02-1.20x (the
+    bigger list and cells; benchmarks/README.md "Against PySPH"): worth it for runs that grow
+    their list, not for a still tank. neighbor_build: how a rebuild packs the pairs,
     "packed" (``NeighborSearch.update``: jax-md's cell list, one flat scatter) or "jax-md" (its
     own Dense rebuild, 2.2-2.6x slower on the dam breaks); the same list either way. support_slots: the fraction of the list's
     slots per particle the step keeps, holding each particle's pairs inside the kernel support 2h
