@@ -210,7 +210,7 @@ class _CompiledOnce:
         return self.compiled(*args)(*args)
 
 
-_GRADIENTS: dict = {}  # (loss, repr(bounds)) -> _CompiledOnce, the last GRADIENTS_KEPT
+_GRADIENTS: dict = {}  # (loss, the bounds' values) -> _CompiledOnce, the last GRADIENTS_KEPT
 GRADIENTS_KEPT = 4
 
 
@@ -218,7 +218,7 @@ def _gradient(loss: Callable, bounds) -> _CompiledOnce:
     """z -> ((loss, aux), d loss / d z) for theta = ``_to_bounded(z, bounds)``, compiled once per
     loss and bounds in a process: the starts of ``multistart`` and a fit continued with the same
     loss share one compile (the last GRADIENTS_KEPT are kept)."""
-    key = (loss, repr(bounds))
+    key = (loss, _fingerprint(bounds=bounds))  # every value (a repr elides those of long arrays)
     if key not in _GRADIENTS:
         while len(_GRADIENTS) >= GRADIENTS_KEPT:
             _GRADIENTS.pop(next(iter(_GRADIENTS)))
@@ -231,8 +231,8 @@ def _host_loss(value_and_grad, z):
     """z -> loss for L-BFGS's line search, which takes the loss and its gradient inside the
     compiled update: host callbacks to ``fit``'s compiled gradient (``value_and_grad``, a
     ``_CompiledOnce``), so that the update's program holds no second copy of the
-    simulation and its adjoint (with it the update took twice the gradient's compile: 38 against
-    15 s on the sloshing twin of benchmarks/inverse.py)."""
+    simulation and its adjoint (with it the update compiled in 34-57 s against the gradient's 25 s
+    on the sloshing twin of benchmarks/inverse.py; benchmarks/README.md "A fit's compile cost")."""
     def shapes():  # (the loss, the gradient) as compiled (called when the update is traced)
         (value, _), grads = value_and_grad.compiled(z).out_info
         return jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype), (value, grads))
