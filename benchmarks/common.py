@@ -98,6 +98,21 @@ def operator_setup(config):
     return setup
 
 
+def speed_scenes(small: bool) -> dict:
+    """The scenes the step-cost benchmarks compare code on: {key: (label, scene maker, steps to
+    develop from rest)}: PySPH's dam break (d0 = 1 cm, V-cycle: the speed target's scene), the
+    paper's tank (d0 = 0.5 cm, R = 6 cm) and the CADAM flume (d0 = 0.05 m); ``small`` (the suite's
+    smoke runs): the dam break at d0 = 5 cm alone."""
+    import pysph_compare
+    from jaxsph import scenes as sc
+
+    if small:
+        return {"dambreak": ("PySPH dam break d0=5 cm", lambda: pysph_compare.scene(0.05, 5e-3, "multigrid"), 10)}
+    return {"dambreak": ("PySPH dam break d0=1 cm", lambda: pysph_compare.scene(0.01, 1e-3, "multigrid"), 60),
+            "tank": ("hydrostatic d0=0.5 cm R=6", lambda: sc.hydrostatic(rsin=6.0, d0=0.5), 20),
+            "cadam": ("CADAM d0=0.05 m", lambda: sc.cadam_bump(d0=0.05), 300)}
+
+
 def developed(scene, steps: int, room: float = 1.3):
     """(config, state, nbrs, search): ``scene`` run ``steps`` steps from rest (multigrid levels
     sized as ``jaxsph.run`` sizes them), then a fresh neighbor list with ``room`` x its slots and

@@ -25,21 +25,16 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import developed, timeit, write  # noqa: E402
+from common import developed, speed_scenes, timeit, write  # noqa: E402
 
 VARIANTS = ("on", "off")
 
 
 def scenes(small: bool):
-    import pysph_compare
-    from jaxsph import scenes as sc
-
-    if small:
-        return {"PySPH dam break d0=5 cm": (lambda: pysph_compare.scene(0.05, 5e-3, "multigrid"), 10, 5)}
-    # (scene, steps to develop, steps a chunk: the dam break's list overflows within 10)
-    return {"PySPH dam break d0=1 cm": (lambda: pysph_compare.scene(0.01, 1e-3, "multigrid"), 60, 5),
-            "hydrostatic d0=0.5 cm R=6": (lambda: sc.hydrostatic(rsin=6.0, d0=0.5), 20, 10),
-            "CADAM d0=0.05 m": (lambda: sc.cadam_bump(d0=0.05), 300, 10)}
+    """{label: (scene maker, steps to develop, steps a chunk)} of ``common.speed_scenes``: chunks of
+    10 steps, the dam break's 5 (its list overflows within 10)."""
+    return {label: (make, develop, 5 if key == "dambreak" else 10)
+            for key, (label, make, develop) in speed_scenes(small).items()}
 
 
 def _setting(variant: str):

@@ -28,20 +28,14 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import developed, write  # noqa: E402
+from common import developed, speed_scenes, write  # noqa: E402
 
 STEP = "make_step.<locals>.step"
 
 
 def scenes(small: bool):
-    import pysph_compare
-    from jaxsph import scenes as sc
-
-    if small:
-        return {"dambreak": (lambda: pysph_compare.scene(0.05, 5e-3, "multigrid"), 10)}
-    return {"dambreak": (lambda: pysph_compare.scene(0.01, 1e-3, "multigrid"), 60),
-            "tank": (lambda: sc.hydrostatic(rsin=6.0, d0=0.5), 20),
-            "cadam": (lambda: sc.cadam_bump(d0=0.05), 300)}
+    """{key: (scene maker, steps to develop)} of ``common.speed_scenes``."""
+    return {k: (make, develop) for k, (_, make, develop) in speed_scenes(small).items()}
 
 
 def stack_frames(hlo: str):

@@ -25,7 +25,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import write  # noqa: E402
+from common import speed_scenes, write  # noqa: E402
 from jaxsph._xla import SWITCHES  # noqa: E402
 
 SETTINGS = {"jaxsph's default": {}, "ynn on": {"JAXSPH_XLA_YNN": "on"},
@@ -33,14 +33,8 @@ SETTINGS = {"jaxsph's default": {}, "ynn on": {"JAXSPH_XLA_YNN": "on"},
 
 
 def scenes(small: bool):
-    import pysph_compare
-    from jaxsph import scenes as sc
-
-    if small:
-        return {"PySPH dam break d0=5 cm": (lambda: pysph_compare.scene(0.05, 5e-3, "multigrid"), 10)}
-    return {"PySPH dam break d0=1 cm": (lambda: pysph_compare.scene(0.01, 1e-3, "multigrid"), 60),
-            "hydrostatic d0=0.5 cm R=6": (lambda: sc.hydrostatic(rsin=6.0, d0=0.5), 20),
-            "CADAM d0=0.05 m": (lambda: sc.cadam_bump(d0=0.05), 300)}
+    """{label: (scene maker, steps to develop)} of ``common.speed_scenes``."""
+    return {label: (make, develop) for label, make, develop in speed_scenes(small).values()}
 
 
 def child(name: str, steps: int, small: bool) -> dict:

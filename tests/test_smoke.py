@@ -277,13 +277,20 @@ def test_xla_flags_benchmark_smoke(tmp_path):
     assert set(row["ratios"]) == {"ynn on"} and row["ratios"]["ynn on"]["step"] > 0
 
 
+def _two_variant_row(tmp_path, name):
+    """benchmarks/<name>.py (``materialize.measure``'s two variants) run at its smoke size: its
+    one scene's row of results/<name>_small.json."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / f"{name}.py"), "--small", "--steps", "3",
+                        "--rounds", "1", "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    (row,) = json.loads((tmp_path / f"{name}_small.json").read_text())["scenes"].values()
+    return row
+
+
 def test_materialize_benchmark_smoke(tmp_path):
     """benchmarks/materialize.py at tiny size: both variants compiled apart (each its own compile),
     every step taken, the same PPE iterations and pressures to rounding, and the JSON written."""
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "materialize.py"), "--small", "--steps", "3",
-                        "--rounds", "1", "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr[-2000:]
-    (row,) = json.loads((tmp_path / "materialize_small.json").read_text())["scenes"].values()
+    row = _two_variant_row(tmp_path, "materialize")
     on, off = row["variants"]["on"], row["variants"]["off"]
     assert on["status"] == off["status"] == 0 and on["compile_s"] > 0.5 and off["compile_s"] > 0.5
     assert abs(on["solve_iterations"] - off["solve_iterations"]) <= 1
@@ -307,10 +314,7 @@ def test_profile_step_benchmark_smoke(tmp_path):
 def test_mg_cycle_benchmark_smoke(tmp_path):
     """benchmarks/mg_cycle.py at tiny size: the W- and V-cycle chunks compiled apart, every step
     taken, the W-cycle's solve in fewer iterations, pressures within the solver's reach, JSON."""
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "mg_cycle.py"), "--small", "--steps", "3",
-                        "--rounds", "1", "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr[-2000:]
-    (row,) = json.loads((tmp_path / "mg_cycle_small.json").read_text())["scenes"].values()
+    row = _two_variant_row(tmp_path, "mg_cycle")
     w, v = row["variants"]["W"], row["variants"]["V"]
     assert w["status"] == v["status"] == 0 and w["compile_s"] > 0.5 and v["compile_s"] > 0.5
     assert w["solve_iterations"] < v["solve_iterations"]
