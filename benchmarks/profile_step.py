@@ -77,9 +77,11 @@ def attribute(hlo: str, op_us: dict, steps: int) -> dict:
     """{"phase": {key: ms per step}, "line": {...}} for op name -> microseconds (a trace)."""
     stack = stack_frames(hlo)
     frame_of = dict(re.findall(r"^\s*(?:ROOT )?%?([\w.\-]+) = .*?stack_frame_id=(\d+)", hlo, re.M))
+    # a loop's or branch's event spans the events of the operations inside it: count those only
+    control = set(re.findall(r"^\s*(?:ROOT )?%?([\w.\-]+) = [^\n]*? (?:while|conditional|call)\(", hlo, re.M))
     phase, line = collections.Counter(), collections.Counter()
     for name, us in op_us.items():
-        if name not in frame_of:
+        if name not in frame_of or name in control:
             continue
         st = stack(int(frame_of[name]))
         inner = [i for i, f in enumerate(st) if f[1] == STEP]

@@ -25,6 +25,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import kernels
+from ._xla import materialize
 from .neighbors import NeighborSearch, box_around, pack, pair_mask
 
 # Guard defaults (METHOD.md §2.3 "Safeguards"): a correction matrix is used only where the
@@ -65,8 +66,10 @@ class Stencil(NamedTuple):
 
     def __call__(self, phi):
         """Applies the stencil to a field phi (N,) and returns (N, M)."""
+        phi = materialize(phi)  # computed once, not once per pair by a fused producer (_xla.materialize)
         dphi = phi[self.idx] - phi[:, None]  # padding gathers phi[N-1]; its coef is 0
-        return jnp.einsum("nkm,nk->nm", self.coef, dphi)
+        # one row sum per component (_row_sums): 0.4-0.6x the einsum "nkm,nk->nm"
+        return jnp.stack([jnp.sum(self.coef[..., m] * dphi, axis=1) for m in range(self.coef.shape[-1])], -1)
 
     def diagonal(self):
         """(N, M): the matrix diagonal -sum_k coef (the coefficient of phi_i)."""
@@ -162,10 +165,14 @@ def espanol_revenga_stencil(p: Pairs) -> Stencil:
 
     Uses the uncorrected grad_w; its trace is eq. (6).
     """
+    return Stencil(p.idx, jnp.stack(_espanol_revenga(p), -1))
+
+
+def _espanol_revenga(p: Pairs):
+    """The coefficients of ``espanol_revenga_stencil`` by component: 3 x (N, K)."""
     f = p.vol * _rdotgw_over_r2(p)
     ex, ey = p.dx / p.r, p.dy / p.r
-    return Stencil(p.idx, jnp.stack([f * (4 * ex * ex - 1), f * (4 * ey * ey - 1),
-                                     f * 4 * ex * ey], -1))
+    return f * (4 * ex * ex - 1), f * (4 * ey * ey - 1), f * 4 * ex * ey
 
 
 def monaghan_pressure_gradient(p: Pairs, pressure, rho, mass):
@@ -249,11 +256,20 @@ def outward_normal(p: Pairs):
     return jnp.where(nn > 0, nx / nn_safe, 0.0), jnp.where(nn > 0, ny / nn_safe, 0.0)
 
 
+def _row_sums(rows, cols):
+    """(N, len(rows), len(cols)): sum_k rows[a][:, k] cols[b][:, k], each a (N, K) array.
+
+    The per-particle small-matrix algebra of the set-up is written on separate (N, K) components
+    and row sums, never as batched products over the pair axis (einsum "nkc,nkd->ncd"), which
+    XLA's CPU compiler runs as loops of tiny matrix products: SPH(2)'s stencils on PySPH's dam
+    break (23,716 x 25 pairs) 49-61 ms that way against 16-21 ms (benchmarks/README.md, "The
+    set-up's small matrices")."""
+    return jnp.stack([jnp.stack([jnp.sum(a * b, axis=1) for b in cols], -1) for a in rows], -2)
+
+
 def correction_matrix(p: Pairs):
     """L_i = sum_j V_j grad_w_ij (x) r_ij, (N, 2, 2), L_ab = sum V (grad_w)_a (r)_b."""
-    vg = jnp.stack([p.vol * p.gx, p.vol * p.gy], -1)
-    r = jnp.stack([p.dx, p.dy], -1)
-    return jnp.einsum("nka,nkb->nab", vg, r)
+    return _row_sums((p.vol * p.gx, p.vol * p.gy), (p.dx, p.dy))
 
 
 def corrected_kernel_gradient(p: Pairs, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_COND):
@@ -309,26 +325,27 @@ def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_CO
     a dam-break surface gave 51 (coefficients of +-1e4 summing to a diagonal of -845 /m^2), a
     near-singular PPE row whose solution spiked to 250x the hydrostatic pressure.
     """
-    q = jnp.stack([p.dx * p.dx, p.dy * p.dy, p.dx * p.dy], -1)  # (N, K, 3)
-    vg = jnp.stack([p.vol * c.gx, p.vol * c.gy], -1)  # (N, K, 2) = first-order coefficients
-    g = jnp.einsum("nkc,nkd->ncd", q, vg)  # (N, 3, 2)
-    pvec = q - (p.dx[..., None] * g[:, None, :, 0] + p.dy[..., None] * g[:, None, :, 1])
+    q = (p.dx * p.dx, p.dy * p.dy, p.dx * p.dy)  # 3 x (N, K); every quantity by component (_row_sums)
+    vg = (p.vol * c.gx, p.vol * c.gy)  # 2 x (N, K) = first-order coefficients
+    g = _row_sums(q, vg)  # (N, 3, 2)
+    pvec = [qc - (p.dx * g[:, a, 0, None] + p.dy * g[:, a, 1, None]) for a, qc in enumerate(q)]
     vf = jnp.where(p.mask, p.vol * (p.dx * c.gx + p.dy * c.gy) / p.r**4, 0.0)
-    m = jnp.einsum("nk,nkc,nkd->ncd", vf, q, pvec)
-    s = jnp.einsum("nk,nkc,nkd->ncd", vf, q, jnp.stack([p.dx, p.dy], -1))  # (N, 3, 2)
+    vq = [vf * qc for qc in q]
+    m = _row_sums(vq, pvec)  # (N, 3, 3)
+    s = _row_sums(vq, (p.dx, p.dy))  # (N, 3, 2)
     minv, ok, cond = _guarded_inverse(m, p.count, min_neighbors, max_cond)
     ok = ok & c.ok
-    t = vf[..., None] * q - jnp.einsum("ncd,nkd->nkc", s, vg)
-    raw = 2.0 * jnp.einsum("nce,nke->nkc", minv, t)  # [xx, yy, 2xy]
-    grad2 = vg - 0.5 * jnp.einsum("ncd,nkc->nkd", g, raw)
-    second = raw * jnp.array([1.0, 1.0, 0.5], raw.dtype)
+    t = [vq[a] - (s[:, a, 0, None] * vg[0] + s[:, a, 1, None] * vg[1]) for a in range(3)]
+    raw = [2.0 * sum(minv[:, a, e, None] * t[e] for e in range(3)) for a in range(3)]  # [xx, yy, 2xy]
+    grad2 = [vg[d] - 0.5 * sum(g[:, a, d, None] * raw[a] for a in range(3)) for d in range(2)]
+    second = (raw[0], raw[1], 0.5 * raw[2])
     if np.isfinite(max_spread):
-        lap = jnp.where(p.mask, second[..., 0] + second[..., 1], 0.0)
+        lap = jnp.where(p.mask, second[0] + second[1], 0.0)
         ok = ok & (jnp.sum(jnp.abs(lap), 1) <= max_spread * jnp.abs(jnp.sum(lap, 1)))
-    es = espanol_revenga_stencil(p).coef
-    okk = ok[:, None, None]
-    return SPH2(Stencil(p.idx, jnp.where(okk, second, es)),
-                Stencil(p.idx, jnp.where(okk, grad2, vg)), ok, cond)
+    es = _espanol_revenga(p)
+    okk = ok[:, None]
+    return SPH2(Stencil(p.idx, jnp.stack([jnp.where(okk, second[a], es[a]) for a in range(3)], -1)),
+                Stencil(p.idx, jnp.stack([jnp.where(okk, grad2[d], vg[d]) for d in range(2)], -1)), ok, cond)
 
 
 # ----------------------------------------------------------------------------- convenience

@@ -8,6 +8,7 @@ from __future__ import annotations
 import jax.numpy as jnp
 
 from . import kernels
+from ._xla import materialize
 from .operators import Pairs, outward_normal
 
 
@@ -17,6 +18,7 @@ def xsph(pr: Pairs, u, v, fluid, eps):
     With constant density m_j / rho_ij = V_j; only fluid neighbors contribute. -> (du, dv) (N,).
     """
     wv = jnp.where(pr.mask & fluid[pr.idx], pr.vol * pr.w, 0.0)
+    u, v = materialize(u), materialize(v)  # gathered once each (_xla.materialize)
     return (eps * jnp.sum(wv * (u[pr.idx] - u[:, None]), 1),
             eps * jnp.sum(wv * (v[pr.idx] - v[:, None]), 1))
 
@@ -44,7 +46,7 @@ def dynamic_stabilizer(pr: Pairs, fluid, d_ds, kappa, dt, wall_normal, smooth=0.
     kink at r = d_ds is a kink of the whole run in its inputs). Returns the (xi, zeta) rate
     corrections (N,).
     """
-    nx, nz = wall_normal
+    nx, nz = materialize(wall_normal[0]), materialize(wall_normal[1])
     fluid_j = fluid[pr.idx]
     close = pr.mask & fluid_j & (pr.r < d_ds) & fluid[:, None]
     overlap = onset(d_ds - pr.r, smooth * d_ds)
