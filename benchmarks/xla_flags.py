@@ -2,6 +2,7 @@
 emitters off) against YNN fusions on and against the fusion emitters on.
 
   python benchmarks/xla_flags.py [--rounds 2] [--steps 10] [--small] [--only NAME] [--settings NAME ...]
+                                 [--trees NAME=DIR ...]
 
 The options are process-wide and read when JAX starts, so each measurement is a fresh process
 (``--child``) with the compilation cache off (``--small``, the suite's smoke run, keeps it), the
@@ -14,6 +15,10 @@ separately, best of 5: the operator set-up (pairs, corrected gradient, SPH(2), t
 Laplacian), the PPE solve of the next step's system, and the neighbor rebuild. Scenes: PySPH's
 dam break (d0 = 1 cm, the speed target's scene), the paper's tank (d0 = 0.5 cm, R = 6 cm), the
 CADAM flume (d0 = 0.05 m). Writes results/xla_flags.json.
+
+``--trees NAME=DIR``: other checkouts of jaxsph (a ``git worktree`` of an earlier commit), each
+timed with jaxsph's default options as one more setting NAME, its jaxsph first on PYTHONPATH (the
+child reports the ``jaxsph.__file__`` it ran): code versions side by side in one run.
 """
 from __future__ import annotations
 
@@ -75,7 +80,9 @@ def child(name: str, steps: int, small: bool) -> dict:
     t_ppe = timeit(jax.jit(lambda g: solve(cap["ppe"], g, s.xi, s.zeta)), s.p)[1]
     t_setup = timeit(jax.jit(setup), s, nb, sc.params)[1]
     t_rebuild = timeit(_rebuild_jit, search, s, nb)[1]
-    return dict(ynn_disabled=_xla.ynn_disabled(), fusion_emitters_disabled=_xla.fusion_emitters_disabled(),
+    import jaxsph
+
+    return dict(jaxsph=jaxsph.__file__, ynn_disabled=_xla.ynn_disabled(), fusion_emitters_disabled=_xla.fusion_emitters_disabled(),
                 particles=int(s.xi.size), status=int(s1.status),
                 ms_per_step=1e3 * min(times) / steps, ms_per_step_median=1e3 * float(np.median(times)) / steps,
                 trace_lower_s=first_trace, compile_s=first_compile, trace_lower_again_s=again_trace,
@@ -90,6 +97,8 @@ def main(argv=None):
     ap.add_argument("--small", action="store_true", help="the suite's smoke size")
     ap.add_argument("--only", default="", help="only the scenes whose name contains this")
     ap.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
+    ap.add_argument("--trees", nargs="*", default=[], metavar="NAME=DIR",
+                    help="other checkouts, each timed with the default options as setting NAME")
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--results", type=Path, default=None)
     args = ap.parse_args(argv)
@@ -98,6 +107,13 @@ def main(argv=None):
         return None
     names = [n for n in scenes(args.small) if args.only in n]
     settings = [k for k in SETTINGS if k in args.settings]
+    envs = {k: SETTINGS[k] for k in settings}
+    for tree in args.trees:
+        name, sep, folder = tree.partition("=")
+        if not sep or not (Path(folder) / "jaxsph" / "__init__.py").is_file() or name in envs:
+            raise SystemExit(f"--trees: {tree!r} must be NAME=DIR, DIR a checkout of jaxsph, NAME new")
+        envs[name] = {"PYTHONPATH": str(Path(folder).resolve())}
+        settings.append(name)
     runs = {n: {k: [] for k in settings} for n in names}
     for r in range(args.rounds):
         for name in names:
@@ -105,7 +121,7 @@ def main(argv=None):
                 drop = ("XLA_FLAGS", *SWITCHES) + (() if args.small else ("JAX_COMPILATION_CACHE_DIR",))
                 env = {k: v for k, v in os.environ.items() if k not in drop}
                 cmd = [sys.executable, __file__, "--child", name, "--steps", str(args.steps)] + (["--small"] if args.small else [])
-                p = subprocess.run(cmd, capture_output=True, text=True, env={**env, **SETTINGS[setting]})
+                p = subprocess.run(cmd, capture_output=True, text=True, env={**env, **envs[setting]})
                 if p.returncode != 0:
                     raise RuntimeError(f"{name}, {setting}: {p.stderr[-2000:]}")
                 res = json.loads(p.stdout.split("RESULT ", 1)[1])
