@@ -173,6 +173,9 @@ def main():
     ap.add_argument("--neighbor-rooms", type=float, nargs="+", default=[None],
                     help="jaxsph's Config.neighbor_room, each run in turn (default: the Config default, 1.25); "
                          "results keyed <precond>[_tol<T>][_slots<F>][_<precision>]_room<R>")
+    ap.add_argument("--skins", type=float, nargs="+", default=[None],
+                    help="jaxsph's Config.skin [x d0], each run in turn (default: the Config default, 0.3); "
+                         "results keyed <precond>[_tol<T>][_slots<F>][_<precision>][_room<R>]_skin<S>")
     ap.add_argument("--split", type=int, default=0, metavar="STEPS",
                     help="also split a jaxsph step's cost (common.step_split after 2 x STEPS steps from rest)")
     ap.add_argument("--skip-pysph", action="store_true", help="jaxsph only (the suite's smoke run)")
@@ -202,12 +205,13 @@ def main():
         dt = out["dt_sisph_taken"] = (runs[1]["tf"] - runs[0]["tf"]) / (runs[1]["steps"] - runs[0]["steps"])
     out["dt_jaxsph_max"] = dt
     keys = []
-    for p, tol, slots, prec, room in itertools.product(args.preconds, args.ppe_tols, args.support_slots,
-                                                       args.ppe_precisions, args.neighbor_rooms):
+    for p, tol, slots, prec, room, skin in itertools.product(args.preconds, args.ppe_tols, args.support_slots,
+                                                             args.ppe_precisions, args.neighbor_rooms, args.skins):
         key = p + ("" if tol is None else f"_tol{tol:g}") + ("" if slots is None else f"_slots{slots:g}") + (
-            "" if prec is None else f"_{prec}") + ("" if room is None else f"_room{room:g}")
+            "" if prec is None else f"_{prec}") + ("" if room is None else f"_room{room:g}") + (
+            "" if skin is None else f"_skin{skin:g}")
         out["jaxsph"][key] = run_jaxsph(args.dx, dt, args.t[1], p, ppe_tol=tol, support_slots=slots,
-                                        ppe_precision=prec, neighbor_room=room)
+                                        ppe_precision=prec, neighbor_room=room, skin=skin)
         keys.append(key)
         print("jaxsph 2nd-1st", key, out["jaxsph"][key], flush=True)
     if args.split:
@@ -224,7 +228,8 @@ def main():
     tols = "".join(f"_tol{t:g}" for t in args.ppe_tols if t is not None) + "".join(
         f"_slots{f:g}" for f in args.support_slots if f is not None) + "".join(
         f"_{q}" for q in args.ppe_precisions if q is not None) + "".join(
-        f"_room{r:g}" for r in args.neighbor_rooms if r is not None)
+        f"_room{r:g}" for r in args.neighbor_rooms if r is not None) + "".join(
+        f"_skin{k:g}" for k in args.skins if k is not None)
     print(write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else "") + tols, out, args.results))
 
 

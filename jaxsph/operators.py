@@ -261,9 +261,9 @@ def _row_sums(rows, cols):
 
     The per-particle small-matrix algebra of the set-up is written on separate (N, K) components
     and row sums, never as batched products over the pair axis (einsum "nkc,nkd->ncd"), which
-    XLA's CPU compiler runs as loops of tiny matrix products: SPH(2)'s stencils on PySPH's dam
-    break (23,716 x 25 pairs) 49-61 ms that way against 16-21 ms (benchmarks/README.md, "The
-    set-up's small matrices")."""
+    XLA's CPU compiler runs as loops of tiny matrix products: SPH(2)'s stencils for 23,716
+    particles x 25 pairs 46-48 ms that way against 9-11 ms, a step 0.8-0.9x (benchmarks/README.md,
+    "The set-up's small matrices by component")."""
     return jnp.stack([jnp.stack([jnp.sum(a * b, axis=1) for b in cols], -1) for a in rows], -2)
 
 
