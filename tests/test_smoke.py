@@ -258,23 +258,28 @@ def test_ppe_precision_benchmark_smoke(tmp_path):
 
 
 def test_xla_flags_benchmark_smoke(tmp_path):
-    """benchmarks/xla_flags.py at tiny size with two of its settings (each child compiles its scene
-    five times under its own flags, uncached: 35-45 s a setting; every switch's effect in a child
-    is tested in tests/test_xla.py): one child process per setting, each taking effect in its
-    child (YNN fusions off by default, on with JAXSPH_XLA_YNN=on), the same iterations, and the
-    script writes its JSON."""
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "xla_flags.py"), "--small", "--steps", "2",
-                        "--rounds", "1", "--settings", "jaxsph's default", "ynn on", "--results", str(tmp_path)],
+    """benchmarks/xla_flags.py at tiny size with its default setting and another checkout
+    (``--trees``; here this one again: each child compiles its scene five times, uncached, 35-45 s
+    a setting; every switch's effect in a child is tested in tests/test_xla.py): one child process
+    per setting, the tree's jaxsph the one its child ran, YNN fusions off in both, the same
+    iterations, and the script writes its JSON; a --trees value that is not NAME=DIR of a checkout
+    is refused before any child runs."""
+    script = str(ROOT / "benchmarks" / "xla_flags.py")
+    r = subprocess.run([sys.executable, script, "--small", "--steps", "2", "--rounds", "1", "--settings",
+                        "jaxsph's default", "--trees", f"same={ROOT}", "--results", str(tmp_path)],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     (row,) = json.loads((tmp_path / "xla_flags_small.json").read_text())["rows"]
-    (base,), (ynn,) = row["runs"].values()
-    assert base["ynn_disabled"] and not ynn["ynn_disabled"]
-    assert base["fusion_emitters_disabled"] and ynn["fusion_emitters_disabled"]
-    for o in (base, ynn):
+    (base,), (same,) = row["runs"].values()
+    assert Path(same["jaxsph"]).resolve() == (ROOT / "jaxsph" / "__init__.py").resolve()
+    for o in (base, same):
+        assert o["ynn_disabled"] and o["fusion_emitters_disabled"]
         assert o["status"] == 0 and abs(o["ppe_iterations_mean"] - base["ppe_iterations_mean"]) <= 1
         assert o["compile_s"] > 0 and o["trace_lower_s"] > 0 and all(v > 0 for v in o["split_ms"].values())
-    assert set(row["ratios"]) == {"ynn on"} and row["ratios"]["ynn on"]["step"] > 0
+    assert set(row["ratios"]) == {"same"} and row["ratios"]["same"]["step"] > 0
+    bad = subprocess.run([sys.executable, script, "--small", "--trees", f"old={tmp_path}"],
+                         capture_output=True, text=True, timeout=300)
+    assert bad.returncode != 0 and "--trees" in bad.stderr and "old=" in bad.stderr
 
 
 def _two_variant_row(tmp_path, name):
