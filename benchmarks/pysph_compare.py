@@ -155,27 +155,25 @@ def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, **config) -
     return res
 
 
+# Config options each run in turn (their values' product with --preconds): (flag, Config field,
+# type, the results key's suffix for a value, allowed values)
+SWEEPS = (("--ppe-tols", "ppe_tol", float, "_tol{:g}", None),
+          ("--support-slots", "support_slots", float, "_slots{:g}", None),
+          ("--ppe-precisions", "ppe_precision", str, "_{}", ("float64", "refined")),
+          ("--neighbor-rooms", "neighbor_room", float, "_room{:g}", None),
+          ("--skins", "skin", float, "_skin{:g}", None))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--dx", type=float, default=0.01)
     ap.add_argument("--t", type=float, nargs=2, default=[0.05, 0.1], help="the two PySPH end times [s]")
     ap.add_argument("--schemes", nargs="+", default=["sisph", "iisph"])
     ap.add_argument("--preconds", nargs="+", default=["jacobi", "multigrid"])
-    ap.add_argument("--ppe-tols", type=float, nargs="+", default=[None],
-                    help="jaxsph's Config.ppe_tol, each run in turn (default: the Config default, 1e-8); "
-                         "results keyed <precond>_tol<T>")
-    ap.add_argument("--support-slots", type=float, nargs="+", default=[None],
-                    help="jaxsph's Config.support_slots, each run in turn (default: the Config default, 0.75); "
-                         "results keyed <precond>[_tol<T>]_slots<F>")
-    ap.add_argument("--ppe-precisions", nargs="+", default=[None], choices=("float64", "refined"),
-                    help="jaxsph's Config.ppe_precision, each run in turn (default: the Config default); "
-                         "results keyed <precond>[_tol<T>][_slots<F>]_<precision>")
-    ap.add_argument("--neighbor-rooms", type=float, nargs="+", default=[None],
-                    help="jaxsph's Config.neighbor_room, each run in turn (default: the Config default, 1.25); "
-                         "results keyed <precond>[_tol<T>][_slots<F>][_<precision>]_room<R>")
-    ap.add_argument("--skins", type=float, nargs="+", default=[None],
-                    help="jaxsph's Config.skin [x d0], each run in turn (default: the Config default, 0.3); "
-                         "results keyed <precond>[_tol<T>][_slots<F>][_<precision>][_room<R>]_skin<S>")
+    for flag, field, kind, fmt, choices in SWEEPS:
+        ap.add_argument(flag, dest=field, type=kind, nargs="+", default=[None], choices=choices,
+                        help=f"jaxsph's Config.{field}, each value run in turn (default: the Config default); "
+                             f"results keyed <precond> followed by {fmt.replace('{:g}', '<value>').replace('{}', '<value>')}")
     ap.add_argument("--split", type=int, default=0, metavar="STEPS",
                     help="also split a jaxsph step's cost (common.step_split after 2 x STEPS steps from rest)")
     ap.add_argument("--skip-pysph", action="store_true", help="jaxsph only (the suite's smoke run)")
@@ -205,18 +203,15 @@ def main():
         dt = out["dt_sisph_taken"] = (runs[1]["tf"] - runs[0]["tf"]) / (runs[1]["steps"] - runs[0]["steps"])
     out["dt_jaxsph_max"] = dt
     keys = []
-    for p, tol, slots, prec, room, skin in itertools.product(args.preconds, args.ppe_tols, args.support_slots,
-                                                             args.ppe_precisions, args.neighbor_rooms, args.skins):
-        key = p + ("" if tol is None else f"_tol{tol:g}") + ("" if slots is None else f"_slots{slots:g}") + (
-            "" if prec is None else f"_{prec}") + ("" if room is None else f"_room{room:g}") + (
-            "" if skin is None else f"_skin{skin:g}")
-        out["jaxsph"][key] = run_jaxsph(args.dx, dt, args.t[1], p, ppe_tol=tol, support_slots=slots,
-                                        ppe_precision=prec, neighbor_room=room, skin=skin)
+    fields = [field for _, field, _, _, _ in SWEEPS]
+    for p, *values in itertools.product(args.preconds, *(getattr(args, f) for f in fields)):
+        key = p + "".join("" if v is None else fmt.format(v) for v, (_, _, _, fmt, _) in zip(values, SWEEPS))
+        out["jaxsph"][key] = run_jaxsph(args.dx, dt, args.t[1], p, **dict(zip(fields, values)))
         keys.append(key)
         print("jaxsph 2nd-1st", key, out["jaxsph"][key], flush=True)
     if args.split:
         out["jaxsph_split"] = {p + ("" if prec is None else f"_{prec}"): step_split(
-            scene(args.dx, dt, p, ppe_precision=prec), args.split) for p in args.preconds for prec in args.ppe_precisions}
+            scene(args.dx, dt, p, ppe_precision=prec), args.split) for p in args.preconds for prec in args.ppe_precision}
         print("jaxsph split", json.dumps(out["jaxsph_split"], indent=1), flush=True)
     out["ratios"] = {f"jaxsph_{p}_over_pysph_{s}": dict(
         per_particle_step=out["jaxsph"][p]["us_per_particle_step"] / out["pysph"][s]["us_per_particle_step"],
@@ -225,11 +220,7 @@ def main():
         overall_per_simulated_s=out["jaxsph"][p]["wall_s_per_simulated_s"] / out["pysph"][s]["wall_s_per_simulated_s"])
         for p in keys for s in out["pysph"] if "us_per_particle_step" in out["jaxsph"][p]}
     print(json.dumps(out["ratios"], indent=1))
-    tols = "".join(f"_tol{t:g}" for t in args.ppe_tols if t is not None) + "".join(
-        f"_slots{f:g}" for f in args.support_slots if f is not None) + "".join(
-        f"_{q}" for q in args.ppe_precisions if q is not None) + "".join(
-        f"_room{r:g}" for r in args.neighbor_rooms if r is not None) + "".join(
-        f"_skin{k:g}" for k in args.skins if k is not None)
+    tols = "".join(fmt.format(v) for _, field, _, fmt, _ in SWEEPS for v in getattr(args, field) if v is not None)
     print(write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else "") + tols, out, args.results))
 
 

@@ -68,7 +68,7 @@ class Stencil(NamedTuple):
         """Applies the stencil to a field phi (N,) and returns (N, M)."""
         phi = materialize(phi)  # computed once, not once per pair by a fused producer (_xla.materialize)
         dphi = phi[self.idx] - phi[:, None]  # padding gathers phi[N-1]; its coef is 0
-        # one row sum per component (_row_sums): 0.4-0.6x the einsum "nkm,nk->nm"
+        # one row sum per component, as in _row_sums: 0.4-0.6x the einsum "nkm,nk->nm"
         return jnp.stack([jnp.sum(self.coef[..., m] * dphi, axis=1) for m in range(self.coef.shape[-1])], -1)
 
     def diagonal(self):
