@@ -12,8 +12,9 @@ neighbor-search box, so every level has a static size; level 1 keeps only its oc
 most ``capacity``), and so does every coarser level (``capacities``; the driver sizes them at 1.25x
 the cells the state occupies, ``sized``, and grows them when the water spreads). The prolongation P is piecewise constant
 (unsmoothed aggregation); the coarse operators are Galerkin products C = P^T (D^-1 A) P of the
-Jacobi-scaled system, stored as (cells, (2 r + 1)^2) stencils over neighboring cells; the
-coarsest level (<= ``COARSEST`` cells) is solved with a dense inverse. Smoother: weighted Jacobi,
+Jacobi-scaled system, stored as (cells, (2 r + 1)^2) stencils over neighboring cells; the first
+level that keeps at most ``COARSEST`` cells is the coarsest, solved with a dense inverse (``depth``:
+the grid's own levels below it are not used). Smoother: weighted Jacobi,
 one sweep before the coarse correction on the particles (the costly level: each sweep is a PPE
 matvec) and one before and after on the cells. On the paper's tank at d0 = 0.5 cm (R = 6 cm,
 warm start, tolerance 1e-8) BiCGSTAB needed 27 iterations with the V-cycle against 321 with
@@ -36,6 +37,7 @@ from jax import lax
 from ._xla import materialize
 
 COARSEST = 128  # cells at most on the level solved by a dense inverse
+DENSE_MAX = COARSEST  # the first cell level that keeps at most this many cells is the dense one (``depth``)
 AUTO_MIN_PARTICLES = 2000  # "auto": multigrid from this many particles ...
 AUTO_MAX_CELLS_PER_PARTICLE = 0.5  # ... if the level-1 cells are at most this many per particle,
 AUTO_ALWAYS_PARTICLES = 10000  # and from this many particles whatever the box
@@ -183,10 +185,25 @@ def occupancy(g: Grid, xi, zeta, mask) -> tuple[int, ...]:
 def sized(g: Grid, occupied, n: int, margin: float = 1.25) -> tuple[int, ...]:
     """Capacities for ``occupied`` cells per level (``occupancy``): ``margin`` x each, at least
     COARSEST, at most the bound from the particle count n; the coarsest level (a dense inverse of
-    its capacity) keeps the bound."""
+    its capacity) keeps the bound; a level that keeps COARSEST cells is dense (``depth``)."""
     bound = capacities(g._replace(capacity=()), n)
     return tuple(b if i == len(bound) - 1 else int(min(b, max(COARSEST, math.ceil(margin * o))))
                  for i, (b, o) in enumerate(zip(bound, occupied)))
+
+
+def depth(g: Grid, ms) -> int:
+    """The cell levels a cycle uses for capacities ``ms`` (``capacities``): down to the first that
+    keeps at most DENSE_MAX cells, solved with a dense inverse of its capacity; the grid's levels
+    below it are dropped. The grid itself stops where a level's whole grid holds at most COARSEST
+    cells, which in a dam break's mostly dry box comes levels later: PySPH's dam break sized to its
+    water keeps 6,632 / 1,754 / 455 / 128 / 128 / 49 cells on levels 1-6, and the W-cycle visited
+    levels 5 and 6 16 and 32 times a cycle, each visit a handful of tiny operations, for a coarse
+    solve no better than level 4's exact one (benchmarks/README.md, "The coarsest level").
+    DENSE_MAX = 0: every level of the grid (the former hierarchy)."""
+    for lev in range(len(g.shapes)):
+        if ms[lev] <= DENSE_MAX:
+            return lev + 1
+    return len(g.shapes)
 
 
 def _compact(full, n_full, m):
@@ -234,10 +251,11 @@ def setup(g: Grid, matrix, unknown, diag, xi, zeta) -> Hierarchy:
     flat = jnp.zeros(m1 * side**2 + 1, diag.dtype).at[dest.reshape(-1)].add(jnp.where(ok, b, 0.0).reshape(-1))
     flat = flat.at[center].add(jnp.where(agg < m1, 1.0, 0.0))
     coefs, nbrs, parents = [flat[:-1].reshape(m1, side**2)], [], []
-    for lev in range(len(g.shapes)):
+    levels = depth(g, ms)
+    for lev in range(levels):
         n_l = g.shapes[lev][0] * g.shapes[lev][1]
         nbrs.append(to[_padded(g.nbr[lev], n_l)[full_of]])  # (M_l, S_l) in compact numbering
-        if lev == len(g.shapes) - 1:
+        if lev == levels - 1:
             break
         n_next = g.shapes[lev + 1][0] * g.shapes[lev + 1][1]
         s_next = (2 * g.radius[lev + 1] + 1) ** 2

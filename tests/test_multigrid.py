@@ -221,3 +221,43 @@ def test_w_and_v_cycles_are_linear_and_the_w_cycle_needs_fewer_iterations(system
         mg.preconditioner(g, h, pressure.matvec(ppe), "F")
     with pytest.raises(ValueError, match="Config.multigrid_cycle must be 'W' or 'V', got 'w'"):
         dataclasses.replace(system["config"], multigrid_cycle="w")
+
+
+def test_coarsest_level_is_the_first_that_keeps_few_cells(monkeypatch):
+    """PySPH's dam break at d0 = 5 cm, levels sized to its water: the grid has four cell levels, but
+    level 2 keeps COARSEST cells, so the hierarchy stops there with that level's exact inverse
+    (``depth``); solved with it and with every level (DENSE_MAX = 0: the former hierarchy), cold
+    start to 1e-10, the pressures agree to the tolerance, in no more iterations than the full depth
+    needs."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import pysph_compare
+    from jaxsph.driver import _allocate
+
+    sc = pysph_compare.scene(0.05, 5e-3, "multigrid")
+    nbrs = _allocate(solver.search_for(sc.config), sc.state)
+    c = solver.size_multigrid(sc.config, sc.state, nbrs)
+    (s, nbrs), info = jax.jit(lambda cr, p: solver.make_step(c)(cr, p, capture=True))((sc.state, nbrs), sc.params)
+    ppe = info["ppe"]
+    g = solver.multigrid_cells(c)
+    assert len(g.shapes) == 4 and g.capacity[1] == mg.COARSEST < g.capacity[0] and mg.depth(g, g.capacity) == 2
+    diag = jnp.where(ppe.unknown, ppe.matrix.diagonal()[:, 0] + ppe.shift, 1.0)
+    h = mg.setup(g, ppe.matrix, ppe.unknown, diag, s.xi, s.zeta)
+    assert len(h.coef) == 2 and h.inverse.shape == (mg.COARSEST, mg.COARSEST)
+    m = mg.COARSEST  # the inverse is that of level 2's operator (its empty rows set to identity)
+    dense = np.zeros((m, m + 1))
+    np.add.at(dense, (np.arange(m)[:, None], np.asarray(h.nbr[1])), np.asarray(h.coef[1]))
+    dense = dense[:, :m] + np.diag(np.all(dense[:, :m] == 0, axis=1).astype(float))
+    np.testing.assert_allclose(np.asarray(h.inverse) @ dense, np.eye(m), atol=1e-9)
+    out = {}
+    for dense_max in (mg.COARSEST, 0):
+        monkeypatch.setattr(mg, "DENSE_MAX", dense_max)
+        assert len(mg.setup(g, ppe.matrix, ppe.unknown, diag, s.xi, s.zeta).coef) == (2 if dense_max else 4)
+        r, _ = pressure.solve(ppe, jnp.zeros_like(s.p), method="bicgstab", tol=1e-10, maxiter=3000,
+                              multigrid=(g, s.xi, s.zeta))
+        assert float(r.residual) <= 1e-10
+        out[dense_max] = (int(r.iterations), np.asarray(r.x))
+    np.testing.assert_allclose(out[mg.COARSEST][1], out[0][1], atol=1e-7 * np.abs(out[0][1]).max())
+    assert out[mg.COARSEST][0] <= out[0][0], (out[mg.COARSEST][0], out[0][0])

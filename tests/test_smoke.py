@@ -316,6 +316,17 @@ def test_profile_step_benchmark_smoke(tmp_path):
     assert any(k.startswith("pressure.py:") for k in row["line"])
 
 
+def test_mg_coarsest_benchmark_smoke(tmp_path):
+    """benchmarks/mg_coarsest.py at tiny size: the coarsest level by the cells kept and by the
+    grid, compiled apart, every step taken, iterations within one of each other, pressures within
+    the solver's reach, JSON."""
+    row = _two_variant_row(tmp_path, "mg_coarsest")
+    cap, grid = row["variants"]["capacity"], row["variants"]["grid"]
+    assert cap["status"] == grid["status"] == 0 and cap["compile_s"] > 0.5 and grid["compile_s"] > 0.5
+    assert abs(cap["solve_iterations"] - grid["solve_iterations"]) <= 1
+    assert row["max_pressure_difference"] <= 1e-6 * row["pressure_scale"] and row["same_rebuild"]
+
+
 def test_mg_cycle_benchmark_smoke(tmp_path):
     """benchmarks/mg_cycle.py at tiny size: the W- and V-cycle chunks compiled apart, every step
     taken, the W-cycle's solve in fewer iterations, pressures within the solver's reach, JSON."""
