@@ -184,8 +184,8 @@ def occupancy(g: Grid, xi, zeta, mask) -> tuple[int, ...]:
 
 def sized(g: Grid, occupied, n: int, margin: float = 1.25) -> tuple[int, ...]:
     """Capacities for ``occupied`` cells per level (``occupancy``): ``margin`` x each, at least
-    COARSEST, at most the bound from the particle count n; the coarsest level (a dense inverse of
-    its capacity) keeps the bound; a level that keeps COARSEST cells is dense (``depth``)."""
+    COARSEST, at most the bound from the particle count n; the grid's last level keeps the bound.
+    The first level sized to COARSEST cells is the dense one (``depth``)."""
     bound = capacities(g._replace(capacity=()), n)
     return tuple(b if i == len(bound) - 1 else int(min(b, max(COARSEST, math.ceil(margin * o))))
                  for i, (b, o) in enumerate(zip(bound, occupied)))
