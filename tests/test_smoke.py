@@ -329,9 +329,13 @@ def test_mg_coarsest_benchmark_smoke(tmp_path):
 
 def test_mg_cycle_benchmark_smoke(tmp_path):
     """benchmarks/mg_cycle.py at tiny size: the W- and V-cycle chunks compiled apart, every step
-    taken, the W-cycle's solve in fewer iterations, pressures within the solver's reach, JSON."""
+    taken, the W-cycle's solve in no more iterations (at this size the hierarchy is level 1 and a
+    dense level 2, ``multigrid.depth``, where the two cycles differ only in level 1's second
+    correction: 10 / 10 iterations since the coarsest level became the first with at most 128
+    cells; the W-cycle's fewer iterations are tests/test_multigrid.py's, on the tank's system),
+    pressures within the solver's reach, JSON."""
     row = _two_variant_row(tmp_path, "mg_cycle")
     w, v = row["variants"]["W"], row["variants"]["V"]
     assert w["status"] == v["status"] == 0 and w["compile_s"] > 0.5 and v["compile_s"] > 0.5
-    assert w["solve_iterations"] < v["solve_iterations"]
+    assert w["solve_iterations"] <= v["solve_iterations"]
     assert row["max_pressure_difference"] <= 1e-6 * row["pressure_scale"] and row["same_rebuild"]
