@@ -229,10 +229,9 @@ def test_coarsest_level_is_the_first_that_keeps_few_cells(monkeypatch):
     (``depth``); solved with it and with every level (DENSE_MAX = 0: the former hierarchy), cold
     start to 1e-10, the pressures agree to the tolerance, in no more iterations than the full depth
     needs."""
-    import sys
     from pathlib import Path
 
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "benchmarks"))  # undone after the test
     import pysph_compare
     from jaxsph.driver import _allocate
 
