@@ -158,7 +158,7 @@ def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, **config) -
 # Config options each run in turn (their values' product with --preconds): (flag, Config field,
 # type, the results key's suffix for a value, allowed values)
 SWEEPS = (("--ppe-tols", "ppe_tol", float, "_tol{:g}", None),
-          ("--support-slots", "support_slots", float, "_slots{:g}", None),
+          ("--support-slots", "support_slots", int, "_slots{:g}", None),
           ("--ppe-precisions", "ppe_precision", str, "_{}", ("float64", "refined")),
           ("--neighbor-rooms", "neighbor_room", float, "_room{:g}", None),
           ("--skins", "skin", float, "_skin{:g}", None))

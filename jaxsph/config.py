@@ -203,13 +203,13 @@ class Config:
     bigger list and cells; benchmarks/README.md "Against PySPH"): worth it for runs that grow
     their list, not for a still tank. neighbor_build: how a rebuild packs the pairs,
     "packed" (``NeighborSearch.update``: jax-md's cell list, one flat scatter) or "jax-md" (its
-    own Dense rebuild, 2.2-2.6x slower on the dam breaks); the same list either way. support_slots: the fraction of the list's
-    slots per particle the step keeps, holding each particle's pairs inside the kernel support 2h
-    (``operators.compact``; its other slots, padding and the skin's pairs, hold zero coefficients
-    and cost in every stencil and PPE matvec), never fewer than 1.25 x a lattice particle's
-    pairs inside 2h (``operators.support_slots``: a fresh list is kept whole, a list the driver
-    grew after an overflow is compacted); more pairs inside 2h than that is an overflow (the
-    driver grows the list); 1 keeps every slot, uncompacted. dtype: "float64" or "float32" (the PPE
+    own Dense rebuild, 2.2-2.6x slower on the dam breaks); the same list either way. support_slots: the slots per particle
+    the step keeps, holding each particle's pairs inside the kernel support 2h (``operators.compact``;
+    the list's other slots, padding and the skin's pairs, hold zero coefficients and cost in every
+    stencil and PPE matvec): 0 (default) 1.25 x a lattice particle's pairs inside 2h (25 at h = 1.2
+    d0, ``operators.lattice_support_slots``), else that many; at most the list's slots (a value at
+    or above them keeps the list whole, uncompacted); a step with more pairs inside 2h is an
+    overflow, after which the driver grows them 1.5x (the list keeps its slots). dtype: "float64" or "float32" (the PPE
     matrix and right-hand side are built in the run's dtype and solved in float64 either way).
     """
 
@@ -268,7 +268,7 @@ class Config:
     skin: float = 0.3
     neighbor_room: float = 1.25
     neighbor_build: str = "packed"
-    support_slots: float = 0.75
+    support_slots: int = 0
     dtype: str = "float64"
 
     def __post_init__(self):
@@ -343,8 +343,10 @@ class Config:
         _positive("gauge_h", self.gauge_h)
         if not (np.isfinite(self.bed_roughness) and self.bed_roughness >= 0):
             raise ValueError(f"Config.bed_roughness must be >= 0 (a roughness length; 0: off), got {self.bed_roughness!r}")
-        if not 0 < self.support_slots <= 1:
-            raise ValueError(f"Config.support_slots must be a fraction in (0, 1], got {self.support_slots!r}")
+        if isinstance(self.support_slots, (bool, np.bool_)) or not (
+                isinstance(self.support_slots, (int, np.integer)) and self.support_slots >= 0):
+            raise ValueError(f"Config.support_slots must be an int >= 0 (kernel-support slots per particle; 0: 1.25 x "
+                             f"a lattice particle's pairs inside 2h), got {self.support_slots!r}")
         if self.skin < 0:
             raise ValueError(f"Config.skin must be >= 0, got {self.skin!r}")
         if not (np.isfinite(self.neighbor_room) and self.neighbor_room >= 1):

@@ -22,7 +22,7 @@ from . import coordinates as co
 from . import io
 from . import state as st
 from ._jaxmd import partition
-from .solver import search_for, simulate_jit, size_multigrid, through_walls
+from .solver import pair_slots, search_for, simulate_jit, size_multigrid, through_walls
 
 PEC = partition.PartitionErrorCode
 
@@ -62,17 +62,24 @@ OVERFLOWS = (("neighbors", PEC.NEIGHBOR_LIST_OVERFLOW), ("cells", PEC.CELL_LIST_
 
 def _grown(search, s, nbrs, code: int):
     """(list, what): the list re-allocated at s after an overflow, 1.5x the slots per particle
-    where the list or its kernel-support slots (``Config.support_slots``: no bit in jax-md's
-    ``code``) overflowed, 1.5x the cell capacity where the cell list did (a crowded cell; the
+    where the list overflowed, 1.5x the cell capacity where the cell list did (a crowded cell; the
     slots are kept, since every slot costs in every step), never smaller than before; what: the
-    names of the overflows in ``code`` (``OVERFLOWS``), or ["support"]."""
+    names of the overflows in ``code`` (``OVERFLOWS``), or ["support"] (the kernel-support slots,
+    no bit in jax-md's ``code``: the list is kept, ``_support_grown`` grows them)."""
     what = [name for name, bit in OVERFLOWS if code & bit] or ["support"]  # else the support slots
     k, cells = nbrs.max_occupancy, nbrs.cell_list_capacity
-    if "neighbors" in what or "support" in what or cells is None:
+    if "neighbors" in what:
         k = int(math.ceil(1.5 * k))
     if cells is not None and "cells" in what:
         cells = int(math.ceil(1.5 * cells))
     return _allocate(search, s, capacity=k, cells=cells), what
+
+
+def _support_grown(config, nbrs):
+    """The configuration with 1.5x the kernel-support slots the step kept of ``nbrs``
+    (``solver.pair_slots``) after a support overflow."""
+    kept = pair_slots(config, nbrs) or nbrs.idx.shape[1]
+    return dataclasses.replace(config, support_slots=int(math.ceil(1.5 * kept)))
 
 
 def with_capacity(search, s, nbrs, k: int):
@@ -150,13 +157,15 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
         s = _state_from_snapshot(snap, s)
         capacity = int(snap.get("neighbor_capacity", 0)) or None
         cells = int(snap.get("cell_capacity", 0)) or None
+        if int(snap.get("support_slots", 0)) > config.support_slots:  # grown by the run before
+            config = dataclasses.replace(config, support_slots=int(snap["support_slots"]))
         io.truncate_diagnostics(path, int(snap["step"]))
         io.set_attr(path, "stopped", None)  # a resumed run is no longer a stopped one
     nbrs = _allocate(search, s, capacity, cells)
     if path is not None and not resume:
         io.create(path, scene.name, {"parameters": scene.parameters, "config": dataclasses.asdict(config)},
                   scene.units, __version__, gauges=config.gauges)
-        io.append(path, s, params.bathymetry, {}, nbrs.max_occupancy, nbrs.cell_list_capacity)
+        io.append(path, s, params.bathymetry, {}, nbrs.max_occupancy, nbrs.cell_list_capacity, config.support_slots)
     config = size_multigrid(config, s, nbrs)  # the multigrid levels at 1.25x the cells in use
     next_out = (math.floor(float(s.t) / every + 1e-9) + 1) * every
     fields = io.DIAGNOSTICS + (("gauges",) if config.gauges else ())
@@ -174,14 +183,17 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
         if status & st.NEIGHBOR_OVERFLOW:  # dropped pairs may have caused the other bits too
             reallocations += 1
             if reallocations > max_reallocations:
-                _fail(path, s, params, pending, nbrs, status)
+                _fail(path, s, params, pending, nbrs, status, support_slots=config.support_slots)
             nbrs, what = _grown(search, s, nbrs, int(nb1.error.code))
+            if what == ["support"]:
+                config = _support_grown(config, nbrs)
             if events is not None:
-                events.append(dict(step=int(s.step), call=calls - 1, overflow=what,
-                                   capacity=int(nbrs.max_occupancy), cells=nbrs.cell_list_capacity))
+                events.append(dict(step=int(s.step), call=calls - 1, overflow=what, capacity=int(nbrs.max_occupancy),
+                                   cells=nbrs.cell_list_capacity, support_slots=pair_slots(config, nbrs)))
             if progress:
                 print(f"step {int(s.step)}: {' and '.join(what) or 'list'} overflowed; re-allocated with "
-                      f"{nbrs.max_occupancy} slots, cells of {nbrs.cell_list_capacity}", file=sys.stderr, flush=True)
+                      f"{nbrs.max_occupancy} slots ({pair_slots(config, nbrs) or nbrs.max_occupancy} inside 2h), "
+                      f"cells of {nbrs.cell_list_capacity}", file=sys.stderr, flush=True)
             continue
         reallocations = 0
         info = jax.tree.map(np.asarray, info)
@@ -190,7 +202,8 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
             pending[k].append(np.arange(int(s.step) + 1, int(s.step) + chunk + 1)[act] if k == "step"
                               else info[k][act])
         if status:
-            _fail(path, s, params, pending, nbrs, status, failed=s1, blame=_culprits(config, search, params, s1, status))
+            _fail(path, s, params, pending, nbrs, status, failed=s1, blame=_culprits(config, search, params, s1, status),
+                  support_slots=config.support_slots)
         s, nbrs = s1, nb1
         grown = size_multigrid(config, s, nbrs, margin=1.5)  # the water spread past a level's cells
         if grown is not config:
@@ -202,7 +215,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
         if float(s.t) >= next_out - 1e-9 or done:
             if path is not None:
                 io.append(path, s, params.bathymetry, {k: np.concatenate(v) for k, v in pending.items()},
-                          nbrs.max_occupancy, nbrs.cell_list_capacity)
+                          nbrs.max_occupancy, nbrs.cell_list_capacity, config.support_slots)
             pending = {k: [] for k in fields}
             while next_out <= float(s.t) + 1e-9:
                 next_out += every
@@ -240,7 +253,7 @@ def _culprits(config, search, params, state, status, limit=3) -> str:
     return f"; {idx.size} particle(s) concerned: " + ", ".join(each) + (", ..." if idx.size > limit else "")
 
 
-def _fail(path, s, params, pending, nbrs, status, failed=None, blame=""):
+def _fail(path, s, params, pending, nbrs, status, failed=None, blame="", support_slots=0):
     """Writes the last good state and the diagnostics up to it, then raises SimulationError."""
     good = int(s.step)
     diag = {k: np.concatenate(v) if v else np.zeros(0) for k, v in pending.items()}
@@ -251,7 +264,7 @@ def _fail(path, s, params, pending, nbrs, status, failed=None, blame=""):
         names = io.snapshot_names(path)
         last = io.read_snapshot(path, names[-1]) if names else None
         io.append(path, s if last is None or int(last["step"]) != good else None, params.bathymetry,
-                  diag, nbrs.max_occupancy, nbrs.cell_list_capacity)
+                  diag, nbrs.max_occupancy, nbrs.cell_list_capacity, support_slots)
     where = ""
     if failed is not None:
         where = f" between t = {float(s.t):.6g} s (step {good}, last good state) and t = {float(failed.t):.6g} s"

@@ -3,7 +3,8 @@
 Layout: root attributes ``scene``, ``config`` (JSON of every parameter), ``jaxsph_version``,
 ``units``, and ``stopped`` (the diagnosis) while the run's last attempt ended in a failure;
 ``/snapshots/<step as 8 digits>`` with attributes ``t``, ``step``, ``status``,
-``neighbor_capacity``, ``cell_capacity`` (the lists' sizes, for an exact resume) and datasets
+``neighbor_capacity``, ``cell_capacity``, ``support_slots`` (where set: the lists' sizes, for an
+exact resume) and datasets
 ``x``, ``y`` (physical), ``u``, ``v``, ``p``, ``rho``, ``kind`` (0 = fluid), ``free_surface``,
 plus ``xi``, ``zeta`` (computational) and ``rho_target`` (the relaxation target), for exact resume;
 ``/diagnostics`` with per-step ``t``, ``dt``, ``ppe_iterations``, ``ppe_residual``,
@@ -100,9 +101,10 @@ def _extend(ds, new):
 
 
 def append(path, state: State | None, bathymetry, diagnostics: dict[str, np.ndarray],
-           neighbor_capacity: int | None = None, cell_capacity: int | None = None):
+           neighbor_capacity: int | None = None, cell_capacity: int | None = None, support_slots: int = 0):
     """Appends diagnostics rows and (optionally) one snapshot, atomically. ``diagnostics`` may
-    hold ``gauges``: per-step depths (steps, G) in the order of the file's gauges."""
+    hold ``gauges``: per-step depths (steps, G) in the order of the file's gauges;
+    ``support_slots``: the run's ``Config.support_slots`` where the driver grew it (0: not kept)."""
     path = Path(path)
 
     def write(f):
@@ -129,6 +131,8 @@ def append(path, state: State | None, bathymetry, diagnostics: dict[str, np.ndar
                 grp.attrs["neighbor_capacity"] = int(neighbor_capacity)
             if cell_capacity is not None:
                 grp.attrs["cell_capacity"] = int(cell_capacity)
+            if support_slots:
+                grp.attrs["support_slots"] = int(support_slots)
             for k, v in dict(x=x, y=y, u=s["u"], v=s["v"], p=s["p"], rho=s["rho"], rho_target=s["rho_target"],
                              kind=s["kind"], free_surface=s["free_surface"], xi=s["xi"], zeta=s["zeta"]).items():
                 grp.create_dataset(k, data=v)
@@ -163,7 +167,7 @@ def snapshot_times(path) -> tuple[list[str], np.ndarray]:
 
 def read_snapshot(path, name: str | None = None) -> dict:
     """A snapshot as a dict of arrays plus its attributes ``t``, ``step``, ``status``,
-    ``neighbor_capacity``, ``cell_capacity`` (the last snapshot when name is None)."""
+    ``neighbor_capacity``, ``cell_capacity``, ``support_slots`` (the last snapshot when name is None)."""
     with h5py.File(path, "r") as f:
         snaps = f["snapshots"]
         if not len(snaps):

@@ -76,14 +76,20 @@ class Stencil(NamedTuple):
         return -jnp.sum(self.coef, axis=1)
 
 
-def support_slots(k: int, fraction: float, h_over_d0: float) -> int:
-    """Slots per particle the pair geometry keeps of a K-slot list (``Config.support_slots``):
-    ``fraction`` x K, never fewer than 1.25 x the pairs inside 2h of a lattice particle (25 at
-    h = 1.2 d0: a fresh list, allocated with 1.25 x its fullest row, is then kept whole; a list
-    the driver grew after an overflow is compacted)."""
+def lattice_support_slots(h_over_d0: float) -> int:
+    """1.25 x the pairs inside 2h of a lattice particle (25 at h = 1.2 d0): the default kernel-support
+    slots (``Config.support_slots`` = 0)."""
     r = kernels.lattice_distances(h_over_d0)
-    lattice = int(np.sum((r > 0) & (r < kernels.SUPPORT * h_over_d0)))
-    return k if fraction >= 1 else min(k, max(int(np.ceil(fraction * k)), int(np.ceil(1.25 * lattice))))
+    return int(np.ceil(1.25 * np.sum((r > 0) & (r < kernels.SUPPORT * h_over_d0))))
+
+
+def support_slots(k: int, slots: int, h_over_d0: float) -> int:
+    """Slots per particle the pair geometry keeps of a K-slot list (``Config.support_slots``):
+    ``slots``, or for 0 ``lattice_support_slots``, at most K (the whole list). They depend on the
+    kernel support, not on K: a list holds its skin's pairs and padding (jax-md allocates 1.25 x
+    the fullest row, the driver grows a list 1.5x per overflow), and sizing the slots as 0.75 x K
+    kept 31 of a 41-slot list on PySPH's dam break, whose rows hold at most 20 pairs inside 2h."""
+    return min(k, slots if slots > 0 else lattice_support_slots(h_over_d0))
 
 
 def compact(x, y, idx, h, slots: int):

@@ -2,7 +2,7 @@
 
 One step (paper §2-4, corrected as in METHOD.md):
   1. neighbor list update in (xi, zeta) (reused through the skin); the pairs inside the kernel
-     support compacted into Config.support_slots of the list's slots
+     support compacted into Config.support_slots slots
   2. geometry: W, grad_w, first-order correction (eq. 21), SPH(2) (eqs. 24-27) or
      Espanol-Revenga (eq. 23) stencils, the transformed Laplacian c_trans . D^ (eq. 17)
   3. <rho>_i and free-surface flags (<rho>_i < beta rho0_ref)
@@ -49,10 +49,8 @@ def search_for(config: Config) -> NeighborSearch:
 
 
 def pair_slots(config: Config, nbrs) -> int | None:
-    """The slots per particle the step's pair geometry keeps (``Config.support_slots`` of the
-    list's; None: all, uncompacted)."""
-    if config.support_slots >= 1:
-        return None
+    """The slots per particle the step's pair geometry keeps (``Config.support_slots``; None: all
+    of the list's, uncompacted)."""
     slots = op.support_slots(nbrs.idx.shape[1], config.support_slots, config.h_over_d0)
     return slots if slots < nbrs.idx.shape[1] else None
 

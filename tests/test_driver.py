@@ -140,33 +140,42 @@ def test_cli_info_summarizes_a_file_and_a_resume_clears_stopped(uninterrupted, t
     assert cli.main(["info", str(tmp_path / "none.h5")]) == 2
 
 
-def test_support_slots_change_nothing_and_overflow_like_the_list(monkeypatch):
+def test_support_slots_change_nothing_and_grow_after_an_overflow(tmp_path):
     """Compacting each particle's pairs to those inside the kernel support (the default
-    ``support_slots`` = 0.75: 25 of this list's 28 slots) gives the run of every slot (1.0) to
-    rounding over a chunk (the summation order differs, and the PPE solves to 1e-8 follow it
-    to about that level; over hundreds of steps a rounding
-    difference can flip a particle's free-surface flag, a discrete change): the other pairs carry
-    zeros. Slots too few for the pairs inside 2h stop the chunk as an overflow ("support"), and
-    the driver grows the list until they fit."""
-    from jaxsph import operators as op
+    ``support_slots`` = 0: 25 slots, 1.25 x a lattice particle's 20, of this list's 28) gives the
+    run of every slot (1000: the whole list) to rounding over a chunk (the summation order
+    differs, and the PPE solves to 1e-8 follow it to about that level; over hundreds of steps a
+    rounding difference can flip a particle's free-surface flag, a discrete change): the other
+    pairs carry zeros. Slots too few for the pairs inside 2h (17) stop the chunk as an overflow
+    ("support"); the driver grows them 1.5x and keeps the list's slots; the snapshots keep the grown
+    slots, so a resumed run starts with them."""
     from jaxsph import solver
 
     scene = scenes.hydrostatic(**ARGS)
     k = solver.search_for(scene.config).allocate(scene.state.xi, scene.state.zeta).idx.shape[1]
-    assert solver.pair_slots(scene.config, SimpleNamespace(idx=np.zeros((1, k)))) < k  # compacted
+    assert solver.pair_slots(scene.config, SimpleNamespace(idx=np.zeros((1, k)))) == 25 < k  # compacted
     t = CHUNK * float(scene.params.dt)
     compacted = jaxsph.run(scene, t, None, chunk=CHUNK, progress=False)
-    every = jaxsph.run(scenes.hydrostatic(support_slots=1.0, **ARGS), t, None, chunk=CHUNK, progress=False)
+    every = jaxsph.run(scenes.hydrostatic(support_slots=1000, **ARGS), t, None, chunk=CHUNK, progress=False)
     for name in ("xi", "zeta", "u", "v", "p"):
         a, b = np.asarray(getattr(compacted, name)), np.asarray(getattr(every, name))
         assert np.max(np.abs(a - b)) <= 1e-7 * np.max(np.abs(b)), (name, np.max(np.abs(a - b)), np.max(np.abs(b)))
-    # without the lattice floor, 0.6 x 28 = 17 slots: fewer than an interior row's 20 pairs
-    monkeypatch.setattr(op, "support_slots", lambda k, f, h_over_d0: int(np.ceil(f * k)))
     events = []
-    short = jaxsph.run(scenes.hydrostatic(support_slots=0.6, **ARGS), 0.02, None, chunk=CHUNK, progress=False,
+    path = tmp_path / "short.h5"
+    short = jaxsph.run(scenes.hydrostatic(support_slots=17, **ARGS), t, path, chunk=CHUNK, progress=False,
                        events=events)
-    assert int(short.status) == 0 and events and events[0]["overflow"] == ["support"]
-    assert all(b["capacity"] > a["capacity"] for a, b in zip(events, events[1:]))
+    assert int(short.status) == 0 and [e["overflow"] for e in events] == [["support"]]
+    assert events[0]["support_slots"] == 26 and events[0]["capacity"] == k
+    for name in ("xi", "zeta", "u", "v", "p"):
+        a, b = np.asarray(getattr(short, name)), np.asarray(getattr(compacted, name))
+        assert np.max(np.abs(a - b)) <= 1e-7 * np.max(np.abs(b)), name
+    assert io.read_snapshot(path)["support_slots"] == 26
+    resumed = []
+    jaxsph.run(scenes.hydrostatic(support_slots=17, **ARGS), 2 * t, path, chunk=CHUNK, progress=False,
+               resume=True, events=resumed)
+    assert resumed == []
+    with pytest.raises(ValueError, match="support_slots"):
+        scenes.hydrostatic(support_slots=0.75, **ARGS)
 
 
 def test_multigrid_levels_sized_to_the_water_and_grown_when_it_spreads(monkeypatch):

@@ -327,6 +327,17 @@ def test_mg_coarsest_benchmark_smoke(tmp_path):
     assert row["max_pressure_difference"] <= 1e-6 * row["pressure_scale"] and row["same_rebuild"]
 
 
+def test_support_sized_benchmark_smoke(tmp_path):
+    """benchmarks/support_sized.py at tiny size: the support slots by the lattice rule and by the
+    former 0.75 K, compiled apart, every step taken, the same iterations and pressures to rounding
+    (padding slots carry zeros), JSON."""
+    row = _two_variant_row(tmp_path, "support_sized")
+    new, old = row["variants"]["support"], row["variants"]["0.75 K"]
+    assert new["status"] == old["status"] == 0 and new["compile_s"] > 0.5 and old["compile_s"] > 0.5
+    assert abs(new["solve_iterations"] - old["solve_iterations"]) <= 1
+    assert row["max_pressure_difference"] <= 1e-9 * row["pressure_scale"] and row["same_rebuild"]
+
+
 def test_mg_cycle_benchmark_smoke(tmp_path):
     """benchmarks/mg_cycle.py at tiny size: the W- and V-cycle chunks compiled apart, every step
     taken, the W-cycle's solve in no more iterations (at this size the hierarchy is level 1 and a
