@@ -196,12 +196,13 @@ class Config:
     integral of fluid volume under a 1D M4 kernel of smoothing length gauge_h d0 [x d0]).
     skin: Verlet skin of the neighbor list (x d0). neighbor_room (>= 1): the spare capacity a new
     list is allocated with, slots per particle and particles per cell, over the fullest row and
-    cell (jax-md's capacity_multiplier; 1.25, jax-md's default). An overflow later costs a redone
-    chunk and a compile for the grown list: PySPH's dam break overflowed its cells at step 50 and
-    its slots at step 75 at 1.25 and never in 0.1 s at 1.5: the whole 0.1 s after the first
-    compile 0.27-0.29x the time (25.7 against 6.9 us per particle-step), a step 1.02-1.20x (the
-    bigger list and cells; benchmarks/README.md "Against PySPH"): worth it for runs that grow
-    their list, not for a still tank. neighbor_build: how a rebuild packs the pairs,
+    cell (jax-md's capacity_multiplier; 1.5, jax-md's default 1.25). An overflow later costs a
+    redone chunk and a compile for the grown list: PySPH's dam break overflowed its cells at step
+    50 and its slots at step 75 at 1.25 and never in 0.1 s at 1.5, the whole 0.1 s after the first
+    compile 0.34x the time (16.7 against 5.75 us per particle-step). Since the kernel-support
+    slots no longer follow the list's (``support_slots``) a larger room costs a step nothing this
+    machine resolves (0.92-1.10x on the dam break, the paper's tank, CADAM; benchmarks/README.md
+    "Neighbor room"); 1.25 cost 1.02-1.20x before. neighbor_build: how a rebuild packs the pairs,
     "packed" (``NeighborSearch.update``: jax-md's cell list, one flat scatter) or "jax-md" (its
     own Dense rebuild, 2.2-2.6x slower on the dam breaks); the same list either way. support_slots: the slots per particle
     the step keeps, holding each particle's pairs inside the kernel support 2h (``operators.compact``;
@@ -266,7 +267,7 @@ class Config:
     gauges: tuple[tuple[str, float], ...] = ()
     gauge_h: float = 1.0
     skin: float = 0.3
-    neighbor_room: float = 1.25
+    neighbor_room: float = 1.5
     neighbor_build: str = "packed"
     support_slots: int = 0
     dtype: str = "float64"

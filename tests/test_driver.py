@@ -207,7 +207,7 @@ def test_multigrid_levels_sized_to_the_water_and_grown_when_it_spreads(monkeypat
 
 
 def test_forced_overflow_reallocates_or_stops(tmp_path, monkeypatch):
-    scene = scenes.hydrostatic(**ARGS)
+    scene = scenes.hydrostatic(neighbor_room=1.25, **ARGS)  # jax-md's room: half its list needs two growths
     real = driver._allocate
     calls = []
 
@@ -335,7 +335,8 @@ def test_capacity_request_beyond_the_cell_list_grows_the_cells():
 
 def test_neighbor_room_sizes_a_new_list_and_is_checked():
     """Config.neighbor_room is the spare capacity of a new list (slots and cells over the fullest
-    row and cell; jax-md's 1.25 by default); below 1 it is refused, naming the field."""
+    row and cell; 1.5 by default, jax-md's 1.25 on request); below 1 it is refused, naming the field."""
+    assert scenes.hydrostatic(**ARGS).config.neighbor_room == 1.5
     lists = {}
     for room in (1.25, 1.5):
         scene = scenes.hydrostatic(neighbor_room=room, **ARGS)

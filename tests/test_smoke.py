@@ -338,6 +338,18 @@ def test_support_sized_benchmark_smoke(tmp_path):
     assert row["max_pressure_difference"] <= 1e-9 * row["pressure_scale"] and row["same_rebuild"]
 
 
+def test_neighbor_room_benchmark_smoke(tmp_path):
+    """benchmarks/neighbor_room.py at tiny size: each room's list allocated and its chunk taken,
+    the larger room a longer list with the same support slots and the same pressures to rounding."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "neighbor_room.py"), "--small", "--rounds", "1",
+                        "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    (row,) = json.loads((tmp_path / "neighbor_room_small.json").read_text())["scenes"].values()
+    small, large = row["rooms"]["1.25"], row["rooms"]["1.5"]
+    assert small["status"] == large["status"] == 0 and large["list_slots"] > small["list_slots"]
+    assert large["support_slots"] == small["support_slots"] and large["p_difference"] <= 1e-9
+
+
 def test_mg_cycle_benchmark_smoke(tmp_path):
     """benchmarks/mg_cycle.py at tiny size: the W- and V-cycle chunks compiled apart, every step
     taken, the W-cycle's solve in no more iterations (at this size the hierarchy is level 1 and a
