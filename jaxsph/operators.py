@@ -86,8 +86,8 @@ def lattice_support_slots(h_over_d0: float) -> int:
 def support_slots(k: int, slots: int, h_over_d0: float) -> int:
     """Slots per particle the pair geometry keeps of a K-slot list (``Config.support_slots``):
     ``slots``, or for 0 ``lattice_support_slots``, at most K (the whole list). They depend on the
-    kernel support, not on K: a list holds its skin's pairs and padding (jax-md allocates 1.25 x
-    the fullest row, the driver grows a list 1.5x per overflow), and sizing the slots as 0.75 x K
+    kernel support, not on K: a list holds its skin's pairs and padding (``Config.neighbor_room`` x
+    the fullest row, and the driver grows a list 1.5x per overflow), and sizing the slots as 0.75 x K
     kept 31 of a 41-slot list on PySPH's dam break, whose rows hold at most 20 pairs inside 2h."""
     return min(k, slots if slots > 0 else lattice_support_slots(h_over_d0))
 
@@ -96,8 +96,8 @@ def compact(x, y, idx, h, slots: int):
     """(idx (N, slots), count (N,)): each row's pairs inside the kernel support 2h, moved to the
     front in list order (padding N after them), and how many there are before truncation.
 
-    A Verlet list holds padding (jax-md allocates 1.25 x the fullest row, the driver grows a list
-    1.5x per overflow) and the skin's pairs, out to 2h + skin, on which every kernel quantity
+    A Verlet list holds padding (``Config.neighbor_room`` x the fullest row, and the driver grows a
+    list 1.5x per overflow) and the skin's pairs, out to 2h + skin, on which every kernel quantity
     vanishes: a lattice particle has 20 pairs inside 2h at h = 1.2 d0, a list grown once 38
     slots, and every slot costs in the set-up, every stencil and every PPE matvec.
     ``count > slots`` means pairs were dropped (the caller flags an overflow).
