@@ -173,29 +173,26 @@ def _allocation(search: NeighborSearch, pos, cell_capacity: int):
     its first k slots is the list of k slots), and the cell list's overflow as jax-md's error."""
     cl = search.cells.update(pos, cell_capacity)
     cand, inside = search._candidates(pos, cl)
-    idx, count = pack(cand, inside, cand.shape[1], cumsum=True)
+    idx, count = pack(cand, inside, cand.shape[1])
     err = partition.PartitionError(jnp.zeros((), jnp.uint8)).update(partition.PEC.CELL_LIST_OVERFLOW,
                                                                      cl.did_buffer_overflow)
     return idx.astype(jnp.int32), jnp.max(count), err
 
 
-def pack(cand, keep, k: int, cumsum: bool = False):
+def pack(cand, keep, k: int):
     """(idx (N, k), count (N,)): each row's kept candidates (cand (N, C) int, keep (N, C) bool)
     moved to the front in row order, padding N after them; count before truncation to k.
-    cumsum: the prefix sum by jnp.cumsum, which compiles in half the time (an allocation's
-    one-off use; 0.37 against 0.76 s on PySPH's dam break).
 
     One scatter with flat int32 indices (int64 past 2^31 entries), the dropped entries sent out of bounds (mode "drop"):
     on a (23,618, 99) candidate table 30 ms against 58 for the same scatter with (row, rank)
-    index pairs, and 270 for a batched searchsorted gather."""
+    index pairs, and 270 for a batched searchsorted gather. The ranks are a ``jnp.cumsum`` along
+    the rows: with jaxsph._xla's XLA options it beat the work-efficient ``lax.associative_scan``
+    used before (a (23,618, 99) table 4.3 against 6.9 ms alone; PySPH's dam break's rebuild at 117
+    candidates a row 0.89-0.91x; a one-off pack 130 against 178 ms) and compiles in half the time
+    (benchmarks/README.md, "Neighbor rebuild")."""
     n = cand.shape[0]
     itype = jnp.int32 if n * (k + 1) < 2**31 else jnp.int64  # flat indices
-    # the prefix sum as a work-efficient scan: 2-4x faster than jnp.cumsum (a reduce-window)
-    # on a (23,618, 41-99) table on this project's 2-core CPU, measured with XLA's former CPU
-    # options; with jaxsph._xla's current ones a one-off (23,618, 108) pack ran 178 ms with it
-    # against 130 ms with jnp.cumsum (benchmarks/README.md, "Neighbor allocation"), not re-measured per step
-    ranks = (lambda v: jnp.cumsum(v, axis=1)) if cumsum else (lambda v: jax.lax.associative_scan(jnp.add, v, axis=1))
-    rank = ranks(materialize(keep).astype(itype)) - 1  # keep's distance test computed once, not per scan level
+    rank = jnp.cumsum(materialize(keep).astype(itype), axis=1) - 1  # keep's distance test computed once
     flat = jnp.where(keep & (rank < k), jnp.arange(n, dtype=itype)[:, None] * k + rank, n * k)
     out = jnp.full(n * k, n, cand.dtype).at[flat.reshape(-1)].set(cand.reshape(-1), mode="drop")
     return out.reshape(n, k), rank[:, -1] + 1
