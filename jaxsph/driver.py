@@ -67,6 +67,8 @@ def _grown(search, s, nbrs, code: int):
     names of the overflows in ``code`` (``OVERFLOWS``), or ["support"] (the kernel-support slots,
     no bit in jax-md's ``code``: the list is kept, ``_support_grown`` grows them)."""
     what = [name for name, bit in OVERFLOWS if code & bit] or ["support"]  # else the support slots
+    if what == ["support"]:  # the list is as it was; the chunk's start rebuilds it at s
+        return nbrs, what
     k, cells = nbrs.max_occupancy, nbrs.cell_list_capacity
     if "neighbors" in what:
         k = int(math.ceil(1.5 * k))
