@@ -16,15 +16,14 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from materialize import _setting, cli  # noqa: E402
+from materialize import cli, swap  # noqa: E402
 
 
 def _dense_max(value):
     """Sets ``multigrid.DENSE_MAX`` (the next trace sees it), the PPE's vectors materialized."""
     from jaxsph import multigrid
 
-    _setting("on")
-    multigrid.DENSE_MAX = value
+    swap("DENSE_MAX", value, multigrid)
 
 
 def _variants():

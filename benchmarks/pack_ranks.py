@@ -16,9 +16,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from materialize import _setting, cli  # noqa: E402
-
-_CURRENT = {}  # the current pack, kept while the former one is set
+from materialize import cli, swap  # noqa: E402
 
 
 def _former(cand, keep, k: int):
@@ -37,12 +35,10 @@ def _former(cand, keep, k: int):
 
 
 def _use(former: bool):
-    """Sets ``pack`` where the rebuild and the compaction call it (the next trace sees it)."""
+    """Sets ``pack`` where the rebuild and the compaction call it: the current one or the former."""
     from jaxsph import neighbors, operators
 
-    _setting("on")
-    current = _CURRENT.setdefault("pack", neighbors.pack)
-    neighbors.pack = operators.pack = _former if former else current
+    swap("pack", _former if former else None, neighbors, operators)
 
 
 VARIANTS = {"cumsum": ((lambda: _use(False)), (lambda c: c)), "scan": ((lambda: _use(True)), (lambda c: c))}

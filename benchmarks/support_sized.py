@@ -18,26 +18,22 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from materialize import _setting, cli  # noqa: E402
+from materialize import cli, swap  # noqa: E402
 
 
-_CURRENT = {}  # the current rule, kept while the former one is set
-
-
-def _rule(former: bool):
-    """Sets ``operators.support_slots`` (the next trace sees it): the current rule, or the former
-    0.75 x K with the lattice floor; the PPE's vectors materialized."""
-    from jaxsph import operators as op
-
-    _setting("on")
-    current = _CURRENT.setdefault("rule", op.support_slots)
-    op.support_slots = _former if former else current
-
-
-def _former(k, slots, h_over_d0):
+def former(k: int, slots: int, h_over_d0: float) -> int:
+    """``operators.support_slots`` as it was before 2026-12-21: 0.75 x the list's K slots, never
+    fewer than the lattice floor (``slots`` > 0: that many), at most K."""
     from jaxsph import operators as op
 
     return min(k, slots) if slots > 0 else min(k, max(math.ceil(0.75 * k), op.lattice_support_slots(h_over_d0)))
+
+
+def _rule(use_former: bool):
+    """Sets ``operators.support_slots``: the current rule, or the former one."""
+    from jaxsph import operators as op
+
+    swap("support_slots", former if use_former else None, op)
 
 
 VARIANTS = {"support": ((lambda: _rule(False)), (lambda c: c)), "0.75 K": ((lambda: _rule(True)), (lambda c: c))}

@@ -38,9 +38,14 @@ VARIANTS = {"fresh list, every slot": ("every", 1.0), "fresh list, compacted": (
 SMALL = ("fresh list, every slot", "grown 1.5x, compacted")  # the suite's smoke run
 
 
-def slots_for(rule: str, k: int) -> int:
-    """Config.support_slots of a variant's ``rule`` for a K-slot list."""
-    return {"every": EVERY, "support": 0, "0.75 K": max(25, int(np.ceil(0.75 * k)))}[rule]
+def slots_for(rule: str, k: int, h_over_d0: float) -> int:
+    """Config.support_slots of a variant's ``rule`` for a K-slot list (the former rule:
+    ``support_sized.former``)."""
+    from support_sized import former
+
+    if rule == "0.75 K":
+        return former(k, 0, h_over_d0)
+    return {"every": EVERY, "support": 0}[rule]
 
 
 def main():
@@ -71,7 +76,7 @@ def main():
             search = solver.search_for(sc.config)
             nb = _allocate(search, sc.state)
             nb = _allocate(search, sc.state, capacity=int(np.ceil(grow * nb.idx.shape[1]))) if grow != 1 else nb
-            config = dataclasses.replace(sc.config, support_slots=slots_for(rule, nb.idx.shape[1]))
+            config = dataclasses.replace(sc.config, support_slots=slots_for(rule, nb.idx.shape[1], sc.config.h_over_d0))
             t0 = time.perf_counter()
             (s, _), info = jax.block_until_ready(solver.simulate_jit(config, sc.params, sc.state, nb, args.steps))
             cases[variant] = dict(config=config, nbrs=nb, first=time.perf_counter() - t0, times=[], state=s,
