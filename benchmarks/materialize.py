@@ -3,8 +3,8 @@ by side in one process.
 
   python benchmarks/materialize.py [--rounds 3] [--steps N] [--small] [--results DIR]
 
-"off" replaces ``materialize`` by the identity in ``jaxsph.pressure``, ``jaxsph.multigrid`` and
-``jaxsph.neighbors`` before tracing: the program the code compiled to before (its
+"off" replaces ``materialize`` by the identity in ``jaxsph.pressure`` and ``jaxsph.multigrid``
+(and in ``jaxsph.neighbors`` until its pack stopped using it, 2026-12-22) before tracing: the program the code compiled to before (its
 ``optimization_barrier`` calls left no trace in the compiled program: the same fusions). Per
 scene, from a developed state (``common.developed``): each variant's chunk (10 steps, the dam
 break 5) compiled, then in turn for ``--rounds`` rounds (the order reversed every other round)
@@ -39,10 +39,10 @@ def scenes(small: bool):
 
 def _setting(variant: str):
     """Sets ``materialize`` in the PPE's modules for ``variant`` (the next trace sees it)."""
-    from jaxsph import _xla, multigrid, neighbors, pressure
+    from jaxsph import _xla, multigrid, pressure
 
     fn = _xla.materialize if variant == "on" else (lambda x: x)
-    pressure.materialize = multigrid.materialize = neighbors.materialize = fn
+    pressure.materialize = multigrid.materialize = fn
 
 
 MATERIALIZE = {v: ((lambda v=v: _setting(v)), (lambda c: c)) for v in VARIANTS}

@@ -203,7 +203,7 @@ class Config:
     slots no longer follow the list's (``support_slots``) a larger room costs a step nothing this
     machine resolves (0.92-1.10x on the dam break, the paper's tank, CADAM; benchmarks/README.md
     "Neighbor room"); 1.25 cost 1.02-1.20x before. neighbor_build: how a rebuild packs the pairs,
-    "packed" (``NeighborSearch.update``: jax-md's cell list, one flat scatter) or "jax-md" (its
+    "packed" (``NeighborSearch.update``: jax-md's cell list, packed by bits) or "jax-md" (its
     own Dense rebuild, 2.2-2.6x slower on the dam breaks); the same list either way. support_slots: the slots per particle
     the step keeps, holding each particle's pairs inside the kernel support 2h (``operators.compact``;
     the list's other slots, padding and the skin's pairs, hold zero coefficients and cost in every

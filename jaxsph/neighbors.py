@@ -20,7 +20,6 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 from ._jaxmd import partition, space
-from ._xla import materialize
 
 NeighborList = partition.NeighborList
 
@@ -112,10 +111,10 @@ class NeighborSearch:
         """Reuses or rebuilds ``nbrs`` for new positions (jittable). x, y: (N,).
 
         A rebuild takes jax-md's cell list and gathers each particle's candidates from its 3 x 3
-        cells as jax-md does, but packs the pairs with one flat int32 scatter (``pack``): the
-        same list, element for element, in 0.39-0.47x the time of jax-md's Dense rebuild on PySPH's
-        dam break (23,618 particles, 99 candidates a row, a rebuild in every step) and CADAM
-        (benchmarks/neighbor_rebuild.py)."""
+        cells as jax-md does, but packs the pairs by their rows' bits (``pack``; a flat scatter
+        before 2026-12-22, in 0.39-0.47x the time of jax-md's Dense rebuild on PySPH's dam break,
+        23,618 particles, 99 candidates a row, a rebuild in every step, and CADAM:
+        benchmarks/neighbor_rebuild.py): the same list, element for element."""
         if not self.packed or nbrs.cell_list_fn is None:  # (no cells: a box too small for them)
             return self.fns.update(self._shifted(x, y), nbrs)
         return jax.lax.cond(self.needs_rebuild(x, y, nbrs), self._rebuild, lambda p, nb: nb,
@@ -183,19 +182,38 @@ def pack(cand, keep, k: int):
     """(idx (N, k), count (N,)): each row's kept candidates (cand (N, C) int, keep (N, C) bool)
     moved to the front in row order, padding N after them; count before truncation to k.
 
-    One scatter with flat int32 indices (int64 past 2^31 entries), the dropped entries sent out of bounds (mode "drop"):
-    on a (23,618, 99) candidate table 30 ms against 58 for the same scatter with (row, rank)
-    index pairs, and 270 for a batched searchsorted gather. The ranks are a ``jnp.cumsum`` along
-    the rows: with jaxsph._xla's XLA options it beat the work-efficient ``lax.associative_scan``
-    used before (a (23,618, 99) table 4.3 against 6.9 ms alone; PySPH's dam break's rebuild at 117
-    candidates a row 0.89-0.91x; a one-off pack 130 against 178 ms) and compiles in half the time
-    (benchmarks/README.md, "Neighbor rebuild")."""
-    n = cand.shape[0]
-    itype = jnp.int32 if n * (k + 1) < 2**31 else jnp.int64  # flat indices
-    rank = jnp.cumsum(materialize(keep).astype(itype), axis=1) - 1  # keep's distance test computed once
-    flat = jnp.where(keep & (rank < k), jnp.arange(n, dtype=itype)[:, None] * k + rank, n * k)
-    out = jnp.full(n * k, n, cand.dtype).at[flat.reshape(-1)].set(cand.reshape(-1), mode="drop")
-    return out.reshape(n, k), rank[:, -1] + 1
+    Each row's keep bits go into C / 64 words (32 without float64), and a loop takes the lowest set
+    bit of every row's first nonzero word per trip (its column: the population count below it),
+    clears it, and stops when all words are clear (the fullest row's kept candidates, at most k
+    trips); one gather then reads the columns. XLA's CPU scatter, which packed them before
+    2026-12-22 (each candidate sent to its rank's slot), is a loop of one trip per candidate:
+    PySPH's dam break's rebuild scattered 23,618 x 117 of them and the step's compaction to the
+    support slots 23,618 x 49, 13.7 ms a step; alone, a (23,618, 117) table 6-8 against 16-24 ms
+    (benchmarks/README.md, "Scatter loops")."""
+    n, c = cand.shape
+    bits, utype = (64, jnp.uint64) if jax.config.jax_enable_x64 else (32, jnp.uint32)
+    w = -(-c // bits)
+    padded = jnp.pad(keep, ((0, 0), (0, w * bits - c)))
+    # bit b of word j: column j * bits + b (packbits little-endian, bytes read low first)
+    words = jax.lax.bitcast_convert_type(
+        jnp.packbits(padded, axis=1, bitorder="little").reshape(n, w, bits // 8), utype).T  # (w, N)
+    count = jnp.sum(jax.lax.population_count(words).astype(jnp.int32), axis=0)
+    one = utype(1)
+
+    def trip(carry):
+        s, words, cols = carry
+        x, first = words[w - 1], jnp.full(n, w - 1, jnp.int32)  # each row's first nonzero word
+        for j in range(w - 2, -1, -1):
+            x, first = jnp.where(words[j] != 0, words[j], x), jnp.where(words[j] != 0, j, first)
+        col = jax.lax.population_count((x & (~x + one)) - one).astype(jnp.int32) + bits * first
+        cols = jax.lax.dynamic_update_slice(cols, jnp.where(x != 0, col, c)[None], (s, jnp.int32(0)))
+        words = jnp.where(jnp.arange(w)[:, None] == first[None], (x & (x - one))[None], words)
+        return s + 1, words, cols
+
+    _, _, cols = jax.lax.while_loop(lambda a: (a[0] < k) & jnp.any(a[1] != 0), trip,
+                                    (jnp.int32(0), words, jnp.full((k, n), c, jnp.int32)))
+    idx = jnp.take_along_axis(jnp.pad(cand, ((0, 0), (0, 1)), constant_values=n), cols.T, axis=1)
+    return idx, count
 
 
 def overflowed(nbrs: NeighborList):

@@ -108,8 +108,8 @@ def compact(x, y, idx, h, slots: int):
     inside = mask & (dx * dx + dy * dy < (kernels.SUPPORT * h) ** 2)
     if slots >= idx.shape[1]:
         return jnp.where(inside, idx, idx.shape[0]), jnp.sum(inside, axis=1)
-    # each kept pair's slot is its rank among the row's pairs inside 2h (a scatter: 8x cheaper
-    # than a stable argsort of the row here)
+    # the row's pairs inside 2h in list order (neighbors.pack, by the row's bits: a loop of as many
+    # trips as the fullest row has pairs inside 2h)
     return pack(idx, inside, slots)
 
 

@@ -339,10 +339,10 @@ def test_support_sized_benchmark_smoke(tmp_path):
     _checked_variants(tmp_path, "support_sized", "support", "0.75 K", 1e-9)
 
 
-def test_pack_ranks_benchmark_smoke(tmp_path):
-    """benchmarks/pack_ranks.py at tiny size: the pack's ranks by cumsum and by the former
-    associative scan, compiled apart, every step taken, the same lists and pressures, JSON."""
-    _checked_variants(tmp_path, "pack_ranks", "cumsum", "scan", 1e-12)
+def test_pack_bits_benchmark_smoke(tmp_path):
+    """benchmarks/pack_bits.py at tiny size: the pack by the rows' bits and by the former ranks
+    and scatter, compiled apart, every step taken, the same lists and pressures, JSON."""
+    _checked_variants(tmp_path, "pack_bits", "bits", "ranks", 1e-12)
 
 
 def test_neighbor_room_benchmark_smoke(tmp_path):
