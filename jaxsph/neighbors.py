@@ -112,7 +112,7 @@ class NeighborSearch:
 
         A rebuild takes jax-md's cell list and gathers each particle's candidates from its 3 x 3
         cells as jax-md does, but packs the pairs by their rows' bits (``pack``; a flat scatter
-        before 2026-12-22, in 0.39-0.47x the time of jax-md's Dense rebuild on PySPH's dam break,
+        until 2026-12-21, in 0.39-0.47x the time of jax-md's Dense rebuild on PySPH's dam break,
         23,618 particles, 99 candidates a row, a rebuild in every step, and CADAM:
         benchmarks/neighbor_rebuild.py): the same list, element for element."""
         if not self.packed or nbrs.cell_list_fn is None:  # (no cells: a box too small for them)
@@ -185,11 +185,12 @@ def pack(cand, keep, k: int):
     Each row's keep bits go into C / 64 words (32 without float64), and a loop takes the lowest set
     bit of every row's first nonzero word per trip (its column: the population count below it),
     clears it, and stops when all words are clear (the fullest row's kept candidates, at most k
-    trips); one gather then reads the columns. XLA's CPU scatter, which packed them before
-    2026-12-22 (each candidate sent to its rank's slot), is a loop of one trip per candidate:
+    trips); one gather then reads the columns. XLA's CPU scatter, which packed them until
+    2026-12-21 (each candidate sent to its rank's slot), is a loop of one trip per candidate:
     PySPH's dam break's rebuild scattered 23,618 x 117 of them and the step's compaction to the
-    support slots 23,618 x 49, 13.7 ms a step; alone, a (23,618, 117) table 6-8 against 16-24 ms
-    (benchmarks/README.md, "Scatter loops")."""
+    support slots 23,618 x 49, 13.7 ms a step. A (23,618, 117) table alone 6-8 against 16-24 ms;
+    the rebuild 0.54x / 0.57x / 0.69x on the dam break, the paper's tank and CADAM, the same lists
+    (benchmarks/README.md, "Neighbor rebuild")."""
     n, c = cand.shape
     bits, utype = (64, jnp.uint64) if jax.config.jax_enable_x64 else (32, jnp.uint32)
     w = -(-c // bits)
