@@ -1,4 +1,4 @@
-"""The neighbor pack by its rows' bits (``neighbors.pack``, since 2026-12-22) against the pack by
+"""The neighbor pack by its rows' bits (``neighbors.pack``, since 2026-12-21) against the pack by
 ranks it replaced (a ``jnp.cumsum`` of each row's keep mask and one flat scatter), side by side
 in one process from developed states (``materialize.measure``: each variant's chunk compiled
 apart, then chunk, PPE solve and neighbor rebuild timed in turn; the PPE solve does not depend on
@@ -25,7 +25,7 @@ from materialize import cli, swap  # noqa: E402
 
 
 def by_ranks(cand, keep, k: int):
-    """``neighbors.pack`` before 2026-12-22: each kept candidate scattered to its rank's slot."""
+    """``neighbors.pack`` until 2026-12-21: each kept candidate scattered to its rank's slot."""
     import jax.numpy as jnp
 
     from jaxsph._xla import materialize

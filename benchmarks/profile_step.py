@@ -79,7 +79,7 @@ def attribute(hlo: str, op_us: dict, steps: int) -> dict:
     frame_of = dict(re.findall(r"^\s*(?:ROOT )?%?([\w.\-]+) = .*?stack_frame_id=(\d+)", hlo, re.M))
     # a loop's or branch's event spans the events of the operations inside it: count those only;
     # but a "small call" (how XLA's CPU compiler runs a scatter: a loop compiled whole) traces
-    # nothing inside, so it counts as one operation (before 2026-12-22 it was skipped: PySPH's dam
+    # nothing inside, so it counts as one operation (until 2026-12-21 it was skipped: PySPH's dam
     # break's scatter loops, 36 ms a step, went unattributed)
     control = set(re.findall(r"^\s*(?:ROOT )?%?([\w.\-]+) = [^\n]*? (?:while|conditional|call)\(", hlo, re.M))
     control -= set(re.findall(r"^\s*(?:ROOT )?%?([\w.\-]+) = [^\n]*? call\([^\n]*xla_cpu_small_call", hlo, re.M))
