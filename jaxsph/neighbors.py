@@ -192,6 +192,8 @@ def pack(cand, keep, k: int):
     the rebuild 0.54x / 0.57x / 0.69x on the dam break, the paper's tank and CADAM, the same lists
     (benchmarks/README.md, "Neighbor rebuild")."""
     n, c = cand.shape
+    if c == 0 or k == 0:  # nothing to pack into or from
+        return jnp.full((n, k), n, cand.dtype), jnp.sum(keep, axis=1, dtype=jnp.int32)
     bits, utype = (64, jnp.uint64) if jax.config.jax_enable_x64 else (32, jnp.uint32)
     w = -(-c // bits)
     padded = jnp.pad(keep, ((0, 0), (0, w * bits - c)))

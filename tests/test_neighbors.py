@@ -141,16 +141,19 @@ def test_pack_against_numpy_across_word_boundaries():
     """neighbors.pack (the rows' keep bits in 64-bit words): each row's kept candidates in row
     order, padding N, and the count before truncation, against NumPy, for tables of one word
     (49 columns), exactly one (64), several with a partial last word (117, 200), a full table and
-    an empty one, with k below and above the fullest row (truncation stops at k trips)."""
+    an empty one, with k below and above the fullest row (truncation stops at k trips), and no
+    slots or no candidates at all."""
     from jaxsph.neighbors import pack
 
     rng = np.random.default_rng(3)
     jpack = jax.jit(pack, static_argnums=2)
-    for c, k, p in ((49, 25, 0.5), (64, 10, 0.9), (117, 49, 0.3), (200, 70, 0.2), (70, 70, 1.0), (30, 5, 0.0)):
+    for c, k, p in ((49, 25, 0.5), (64, 10, 0.9), (117, 49, 0.3), (200, 70, 0.2), (70, 70, 1.0), (30, 5, 0.0),
+                    (30, 0, 0.5), (0, 4, 0.5)):
         n = 40
         cand = rng.integers(0, n, (n, c)).astype(np.int32)
         keep = rng.random((n, c)) < p
-        keep[0, -1] = p > 0  # the last column of the last word
+        if c:
+            keep[0, -1] = p > 0  # the last column of the last word
         idx, count = jpack(jnp.asarray(cand), jnp.asarray(keep), k)
         want = np.full((n, k), n)
         for i in range(n):
