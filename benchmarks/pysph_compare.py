@@ -113,7 +113,7 @@ def scene(dx: float, dt: float, ppe_precond: str, **config):
     config = tank_config(TANK, TANK, dx, layers, transform=False, adaptive_dt=True, ppe_precond=ppe_precond,
                          **{k: v for k, v in config.items() if v is not None})
     params = Params(bathymetry=flat, nu=1e-6, alpha=50.0 * dt, gravity=G, rho0=RHO0, dt=dt)
-    return Scene("pysph_dam_break", config, params, initial_state(xi, zeta, kind, "float64"), {"dx": dx}, "SI", 1.0, 0.1)
+    return Scene("pysph_dam_break", config, params, initial_state(xi, zeta, kind, config.dtype), {"dx": dx}, "SI", 1.0, 0.1)
 
 
 def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, **config) -> dict:

@@ -166,6 +166,10 @@ def make_step(config: Config):
         s, nbrs = carry
         nbrs = search.update(s.xi, s.zeta, nbrs)
         dtype = s.u.dtype
+        if dtype != jnp.dtype(config.dtype):  # the state's arrays set the run's precision
+            raise ValueError(f"Config.dtype is {config.dtype!r} but the state's arrays are {dtype}: build the "
+                             "state in the run's dtype (the scenes' dtype parameter, scenes.tank.initial_state(..., "
+                             "dtype)) or set Config.dtype to match")
         params = jax.tree.map(lambda a: jnp.asarray(a, dtype), params)  # float32 runs stay float32
         b = params.bathymetry
         rho0 = params.rho0

@@ -133,6 +133,12 @@ def test_float32_run_stays_float32():
     s, info = run_steps(scene, n=4, chunk=4)
     assert s.u.dtype == np.float32 and s.xi.dtype == np.float32 and s.t.dtype == np.float64
     assert int(s.status) == 0
+    # a Config.dtype the state does not have is refused, naming both (it used to run silently in
+    # the state's precision)
+    wrong = scenes.hydrostatic(**COARSE)
+    wrong = wrong._replace(config=dataclasses.replace(wrong.config, dtype="float32"))
+    with pytest.raises(ValueError, match=r"Config.dtype is 'float32' but the state's arrays are float64"):
+        jaxsph.run(wrong, float(wrong.params.dt), None, progress=False)
 
 
 def test_contact_mode_equals_the_default_while_no_pair_is_close(reference_run):
