@@ -1,5 +1,6 @@
 """XLA's CPU options (``jaxsph._xla``) side by side: jaxsph's default (YNN fusions and MLIR fusion
-emitters off) against YNN fusions on and against the fusion emitters on.
+emitters off) against YNN fusions on, against the fusion emitters on and against XLA's
+concurrency-optimized scheduler on (not a jaxsph switch: set through XLA_FLAGS).
 
   python benchmarks/xla_flags.py [--rounds 2] [--steps 10] [--small] [--only NAME] [--settings NAME ...]
                                  [--trees NAME=DIR ...]
@@ -34,7 +35,8 @@ from common import speed_scenes, write  # noqa: E402
 from jaxsph._xla import SWITCHES  # noqa: E402
 
 SETTINGS = {"jaxsph's default": {}, "ynn on": {"JAXSPH_XLA_YNN": "on"},
-            "fusion emitters on": {"JAXSPH_XLA_FUSION_EMITTERS": "on"}}
+            "fusion emitters on": {"JAXSPH_XLA_FUSION_EMITTERS": "on"},
+            "concurrency scheduler on": {"XLA_FLAGS": "--xla_cpu_enable_concurrency_optimized_scheduler=true"}}
 
 
 def scenes(small: bool):
