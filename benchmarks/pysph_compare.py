@@ -11,8 +11,9 @@ with ``--openmp`` (one thread per CPU the script may use: ``taskset -c 0 python
 benchmarks/pysph_compare.py ...`` runs both codes on one core); its stock example keeps h and the
 particle mass of dx = 0.03 whatever --dx says, so a subclass sets h = 1.3 dx and m = rho0 dx^2
 from --dx. Each PySPH scheme is run to two end times and timed from outside: the difference of
-the two wall times over the difference of the step counts (fixed dt = 0.125 h / sqrt(2 g H) for sisph; iisph's adaptive step is counted
-from its solver) cancels start-up; a first, shorter run generates and compiles PySPH's code.
+the two wall times over the difference of the step counts (fixed dt = 0.125 h / sqrt(2 g H) for
+sisph; iisph's adaptive step is counted from its solver) cancels start-up; a first, shorter run
+generates and compiles PySPH's code.
 
 jaxsph runs the same geometry (`scene`: the column on the lattice, d0 = dx, three wall layers,
 flat bed so the transformation is compiled out), 2nd-1st, adaptive step (Courant 0.2) with the
