@@ -78,10 +78,11 @@ class Config:
     particle beyond them has penetrated a wall.
     Operators: scheme "2nd-1st" or "0th-0th" (Table 1); transform False compiles the coordinate
     transformation out (flat bed); min_neighbors / max_cond the correction-matrix guard;
-    max_stencil_spread: SPH(2) rows whose Laplacian coefficients spread over more than this
-    times their sum (sum |c_ij| > spread |sum c_ij|: a near-singular PPE row) take the
-    Espanol-Revenga stencil (``operators.sph2``; inf, the default: no such check; the dam-break
-    scenes use 20, above the still tank's 7).
+    max_stencil_spread: SPH(2) rows whose Laplacian diagonal D_i = -sum_j c_ij is not negative,
+    or whose coefficients spread over more than this times their sum (sum |c_ij| > spread
+    sum c_ij: a near-singular or wrong-signed PPE row) take the Espanol-Revenga stencil
+    (``operators.sph2``; inf, the default: no such check; the dam-break scenes use 20, above the
+    still tank's 7; a regular lattice's only rows with D_i >= 0 are its outermost layer).
     Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
     surface_offset: Dirichlet value rho0 g max(n_y, 0) delta instead of 0 (jaxsph.pressure);
     surface_depth: how delta is found, "half_spacing" (default: d0 / 2 on every flagged particle)

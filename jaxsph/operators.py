@@ -325,11 +325,15 @@ def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_CO
         <grad phi>^2nd = <grad phi>^1st - 1/2 sum_c g_i^c D_c
 
     Exact for quadratic fields at any particle with an accepted M_i (truncated support too).
-    Rejected rows (too few neighbors, cond M_i > max_cond, or a Laplacian row sum_j c_ij whose
-    spread sum_j |c_ij| exceeds max_spread |sum_j c_ij|) take Espanol-Revenga's stencil and the
-    first-order gradient. The spread is ~1-7 on a still tank's rows; a sparse, irregular cloud at
-    a dam-break surface gave 51 (coefficients of +-1e4 summing to a diagonal of -845 /m^2), a
-    near-singular PPE row whose solution spiked to 250x the hydrostatic pressure.
+    Rejected rows (too few neighbors, cond M_i > max_cond, or, with a finite max_spread, a
+    Laplacian row whose diagonal -sum_j c_ij is not negative or whose spread sum_j |c_ij|
+    exceeds max_spread sum_j c_ij) take Espanol-Revenga's stencil and the first-order gradient.
+    The spread is ~1-7 on a still tank's rows; a sparse, irregular cloud at a dam-break surface
+    gave 51 (coefficients of +-1e4 summing to a diagonal of -845 /m^2), a near-singular PPE row
+    whose solution spiked to 250x the hydrostatic pressure. A positive diagonal (sum_j c_ij < 0,
+    as on a regular lattice's outermost layer) is a wrong-signed row: unknown rows of that kind
+    in a thin layer of water made the PPE return ~1 MPa (benchmarks/README.md, "The adaptive
+    2nd-1st failures and the guards").
     """
     q = (p.dx * p.dx, p.dy * p.dy, p.dx * p.dy)  # 3 x (N, K); every quantity by component (_row_sums)
     vg = (p.vol * c.gx, p.vol * c.gy)  # 2 x (N, K) = first-order coefficients
@@ -347,7 +351,7 @@ def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_CO
     second = (raw[0], raw[1], 0.5 * raw[2])
     if np.isfinite(max_spread):
         lap = jnp.where(p.mask, second[0] + second[1], 0.0)
-        ok = ok & (jnp.sum(jnp.abs(lap), 1) <= max_spread * jnp.abs(jnp.sum(lap, 1)))
+        ok = ok & (jnp.sum(jnp.abs(lap), 1) <= max_spread * jnp.sum(lap, 1))  # also false where sum c <= 0
     es = _espanol_revenga(p)
     okk = ok[:, None]
     return SPH2(Stencil(p.idx, jnp.stack([jnp.where(okk, second[a], es[a]) for a in range(3)], -1)),

@@ -124,33 +124,43 @@ def test_guard_never_nan_and_reports_fallback():
     assert all(np.all(np.isfinite(np.asarray(g))) for g in grads)
 
 
-def test_spread_guard_rejects_only_near_singular_laplacian_rows():
-    """max_spread: a row whose SPH(2) Laplacian coefficients spread over more than max_spread
-    times their sum takes Espanol-Revenga's stencil; a regular lattice (truncated edges included)
-    stays below 20 everywhere, a sparse irregular cloud (40 % of a jittered lattice removed) has
-    rows above it, and every other row is unchanged."""
+def test_spread_guard_rejects_only_near_singular_or_wrong_signed_laplacian_rows():
+    """max_spread: a row whose SPH(2) Laplacian diagonal -sum_j c_ij is not negative, or whose
+    coefficients spread over more than max_spread times their sum, takes Espanol-Revenga's
+    stencil. On a regular lattice exactly the outermost layer has a positive diagonal (the
+    second layer in is all-positive, spread 1); a sparse irregular cloud (40 % of a jittered
+    lattice removed) has rows of both kinds; every other row is unchanged."""
     def build(x, y, max_spread):
         p = op.pairs(jnp.asarray(x), jnp.asarray(y), jnp.ones(x.size), acc.lattice_neighbors(x, y, 1.2).idx, 1.2)
         return p, op.sph2(p, op.corrected_kernel_gradient(p), max_spread=max_spread)
 
-    def spread(p, s):
+    def sums(p, s):
         lap = np.asarray(jnp.where(p.mask, s.second.coef[..., 0] + s.second.coef[..., 1], 0.0))
-        return np.abs(lap).sum(1) / np.abs(lap.sum(1))
+        return lap.sum(1), np.abs(lap).sum(1)
+
+    def check(x, y):
+        p, free = build(x, y, np.inf)
+        _, guarded = build(x, y, 20.0)
+        total, absolute = sums(p, free)
+        bad = np.asarray(free.ok) & ((total <= 0) | (absolute > 20 * total))
+        np.testing.assert_array_equal(np.asarray(guarded.ok), np.asarray(free.ok) & ~bad)
+        es = np.asarray(op.espanol_revenga_stencil(p).coef)
+        np.testing.assert_allclose(np.asarray(guarded.second.coef)[bad], es[bad], rtol=1e-14, atol=0)
+        np.testing.assert_allclose(np.asarray(guarded.second.coef)[~bad], np.asarray(free.second.coef)[~bad],
+                                   rtol=1e-14, atol=0)
+        return total, absolute, bad
 
     x, y, _ = acc.jittered_lattice(24, 24, 1.0, 0.0, seed=0)
-    p, free = build(x, y, np.inf)
-    assert spread(p, free)[np.asarray(free.ok)].max() < 20
+    total, absolute, bad = check(x, y)
+    edge = np.minimum.reduce([x - x.min(), x.max() - x, y - y.min(), y.max() - y]) < 0.5
+    np.testing.assert_array_equal(bad, edge)  # the outermost layer: diagonal > 0
+    assert np.all(total[edge] < 0) and np.all(absolute[~edge] < 1.01 * total[~edge])
     x, y, _ = acc.jittered_lattice(16, 16, 1.0, 0.45, seed=2)
     keep = np.random.default_rng(2).random(x.size) > 0.4
-    p, free = build(x[keep], y[keep], np.inf)
-    _, guarded = build(x[keep], y[keep], 20.0)
-    bad = np.asarray(free.ok) & (spread(p, free) > 20)
-    assert bad.sum() >= 2
-    np.testing.assert_array_equal(np.asarray(guarded.ok), np.asarray(free.ok) & ~bad)
-    es = np.asarray(op.espanol_revenga_stencil(p).coef)
-    np.testing.assert_allclose(np.asarray(guarded.second.coef)[bad], es[bad], rtol=1e-14, atol=0)
-    np.testing.assert_allclose(np.asarray(guarded.second.coef)[~bad], np.asarray(free.second.coef)[~bad],
-                               rtol=1e-14, atol=0)
+    total, absolute, bad = check(x[keep], y[keep])
+    spread = absolute / np.abs(total)
+    assert np.sum(bad & (spread > 20)) >= 2 and np.sum(bad & (spread <= 20)) >= 2  # near-singular; wrong sign
+    assert np.sum(~bad & (spread > 3)) >= 2  # rows spread wider than a lattice's, rightly signed, are kept
 
 
 def test_compact_keeps_the_support_pairs_in_list_order():

@@ -391,3 +391,22 @@ def test_cores_benchmark_smoke(tmp_path):
     assert pinned(None) == [] and pinned(1)[:2] == ["taskset", "-c"]
     with pytest.raises(ValueError, match=r"cpus must be in 1\.\.\d+.*got 0"):
         pinned(0)
+
+
+def test_robustness_benchmark_smoke(tmp_path):
+    """benchmarks/robustness.py at tiny size: two members of a coarse CADAM ensemble (d0 = 0.3 m,
+    0.3 s) each recorded once (a rerun skips them), the report counting members and failures,
+    JSON and PNG."""
+    cmd = [sys.executable, str(ROOT / "benchmarks" / "robustness.py")]
+    common = ["--work", str(tmp_path / "w"), "--results", str(tmp_path), "--name", "rb"]
+    run = cmd + ["run", "--tag", "t", "--d0", "0.3", "--t-end", "0.3", "--factors", "3.9", "4.1"] + common
+    for _ in range(2):
+        r = subprocess.run(run, capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr[-2000:]
+    r = subprocess.run(cmd + ["report"] + common, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    t = json.loads((tmp_path / "rb.json").read_text())["tags"]["t"]
+    assert t["members"] == 2 and [m["factor"] for m in t["runs"]] == [3.9, 4.1]
+    assert t["failed"] == sum(m["diagnosis"] != "ok" for m in t["runs"])
+    assert all(abs(m["t_reached"] - 0.3) < 0.05 or m["diagnosis"] != "ok" for m in t["runs"])
+    assert (tmp_path / "rb.png").stat().st_size > 0

@@ -18,7 +18,8 @@ from .tank import check_positive, column_particles, initial_state, tank_config
 
 LAYERS = 3
 # Config.max_stencil_spread of the dam breaks: above the still tank's rows (at most 7.2, R = 10 cm,
-# d0 = 1 cm), below the 51 of the CADAM row whose PPE solution spiked (d0 = 0.075 m, 15.15 s)
+# d0 = 1 cm), below the 51 of the CADAM row whose PPE solution spiked (d0 = 0.075 m, 15.15 s); the
+# guard also rejects every row with a positive diagonal (thin layers: spikes of ~1 MPa)
 STENCIL_SPREAD = 20.0
 GUARDS = dict(wall_guard=True, max_stencil_spread=STENCIL_SPREAD)  # the dam breaks' Config defaults
 
@@ -33,7 +34,7 @@ _COMMON = (
     ("shifting", True, "optimized particle shifting"),
     ("gauges", None, "water-level gauges ((name, x), ...); default the scene's"),
     ("wall_guard", GUARDS["wall_guard"], "mirror a fluid particle the step carried past a wall back (Config.wall_guard)"),
-    ("max_stencil_spread", GUARDS["max_stencil_spread"], "SPH(2) rows spread beyond this x their sum take Espanol-Revenga's (Config)"),
+    ("max_stencil_spread", GUARDS["max_stencil_spread"], "SPH(2) rows with a non-negative diagonal or spread beyond this x their sum take Espanol-Revenga's (Config)"),
 )
 
 SILL_PARAMETERS = (

@@ -1,0 +1,115 @@
+"""How often a CADAM run fails: an ensemble of runs whose adaptive-step bound is perturbed.
+
+  python benchmarks/robustness.py run --tag NAME [--d0 0.15] [--scheme 2nd-1st] [--factors 3.6 ...]
+                                      [--over JSON] [--t-end 40] [--work DIR]
+  python benchmarks/robustness.py report [--work DIR]   # results/robustness.json and .png
+
+A dam-break run is chaotic: a difference in rounding (another CPU, another step bound) moves
+where and whether a particle is thrown out, so one run that fails or passes says little. Here each
+member is the CADAM scene with ``adaptive_dt=True`` and the step's bound ``factor`` x the fixed
+step (the speed-accuracy chart's adaptive runs take 4.0), ``--over`` a JSON of scene or Config
+overrides (e.g. '{"max_stencil_spread": Infinity}'); the failure count over the ensemble is the
+figure. Each run writes its HDF5 (the last good state of a failed one) and one line of
+``results.jsonl`` in ``WORK/TAG``; a rerun skips the factors already done.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import RESULTS, write  # noqa: E402
+
+FACTORS = (3.6, 3.65, 3.7, 3.75, 3.8, 3.85, 3.9, 3.95, 4.05, 4.1, 4.15, 4.2, 4.25, 4.3, 4.35, 4.4)
+
+
+def run(args):
+    import numpy as np
+
+    import jaxsph
+    from jaxsph import io, scenes
+    from jaxsph.driver import SimulationError
+
+    over = json.loads(args.over)
+    folder = Path(args.work) / args.tag
+    folder.mkdir(parents=True, exist_ok=True)
+    log = folder / "results.jsonl"
+    done = {json.loads(line)["factor"] for line in log.read_text().splitlines()} if log.exists() else set()
+    fixed = scenes.cadam_bump(d0=args.d0).params.dt
+    for f in args.factors:
+        if f in done:
+            continue
+        scene = scenes.cadam_bump(d0=args.d0, scheme=args.scheme, adaptive_dt=True, dt=f * fixed, **over)
+        h5 = folder / f"f{f:.3f}.h5"
+        h5.unlink(missing_ok=True)  # an interrupted member starts again
+        t0 = time.perf_counter()
+        try:
+            jaxsph.run(scene, t_end=args.t_end, out=h5, progress=False)
+            diagnosis = "ok"
+        except SimulationError as e:
+            diagnosis = str(e)
+        d = io.read_diagnostics(h5)
+        rec = dict(factor=f, dt_bound=f * fixed, diagnosis=diagnosis, t_reached=float(d["t"][-1]) if d["t"].size else 0.0,
+                   t_end=args.t_end, wall_s=time.perf_counter() - t0, steps=int(d["step"][-1]) if d["step"].size else 0,
+                   wall_guarded=int(np.sum(d["wall_guarded"])), max_speed=float(d["max_speed"].max()) if d["t"].size else 0.0)
+        with log.open("a") as fh:
+            fh.write(json.dumps(rec) + "\n")
+        print(f"{args.tag} factor {f}: {diagnosis[:100]} (t = {rec['t_reached']:.2f} s, {rec['wall_s']:.0f} s)", flush=True)
+    meta = folder / "meta.json"
+    meta.write_text(json.dumps(dict(tag=args.tag, d0=args.d0, scheme=args.scheme, over=over, t_end=args.t_end,
+                                    command=" ".join(sys.argv)), indent=2))
+
+
+def report(args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tags = {}
+    for meta in sorted(Path(args.work).glob("*/meta.json")):
+        m = json.loads(meta.read_text())
+        runs = [json.loads(line) for line in (meta.parent / "results.jsonl").read_text().splitlines()]
+        failed = [r for r in runs if r["diagnosis"] != "ok"]
+        tags[m["tag"]] = dict(m, runs=runs, members=len(runs), failed=len(failed),
+                              failed_factors=[r["factor"] for r in failed],
+                              wall_s_ok_median=sorted(r["wall_s"] for r in runs if r["diagnosis"] == "ok")[
+                                  (len(runs) - len(failed)) // 2] if len(runs) > len(failed) else None)
+    out = Path(args.results)
+    path = write(args.name, dict(tags=tags), out)
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for k, (tag, t) in enumerate(tags.items()):
+        fs = [r["factor"] for r in t["runs"]]
+        ts = [r["t_reached"] for r in t["runs"]]
+        ax.plot(fs, ts, "os^vd"[k % 5], mfc="none", label=f"{tag}: {t['failed']} of {t['members']} failed")
+    ax.set(xlabel="adaptive step bound / fixed step", ylabel="time reached [s]",
+           title="CADAM runs with the adaptive step: where each stopped")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / f"{args.name}.png", dpi=120)
+    for tag, t in tags.items():
+        print(f"{tag}: {t['failed']} of {t['members']} failed {t['failed_factors']}")
+    print(path)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("what", choices=("run", "report"))
+    ap.add_argument("--tag", default="default")
+    ap.add_argument("--d0", type=float, default=0.15)
+    ap.add_argument("--scheme", default="2nd-1st")
+    ap.add_argument("--factors", type=float, nargs="+", default=list(FACTORS))
+    ap.add_argument("--over", default="{}", help="JSON of scene / Config overrides")
+    ap.add_argument("--t-end", type=float, default=40.0)
+    ap.add_argument("--work", default="/work/jaxsph_runs/robustness")
+    ap.add_argument("--results", default=str(RESULTS))
+    ap.add_argument("--name", default="robustness")
+    args = ap.parse_args(argv)
+    (run if args.what == "run" else report)(args)
+
+
+if __name__ == "__main__":
+    main()
