@@ -1,13 +1,14 @@
 """How often a CADAM run fails: an ensemble of runs whose adaptive-step bound is perturbed.
 
   python benchmarks/robustness.py run --tag NAME [--d0 0.15] [--scheme 2nd-1st] [--factors 3.6 ...]
-                                      [--over JSON] [--t-end 40] [--work DIR]
+                                      [--dt-mode adaptive|fixed] [--over JSON] [--t-end 40] [--work DIR]
   python benchmarks/robustness.py report [--work DIR]   # results/robustness.json and .png
 
 A dam-break run is chaotic: a difference in rounding (another CPU, another step bound) moves
 where and whether a particle is thrown out, so one run that fails or passes says little. Here each
 member is the CADAM scene with ``adaptive_dt=True`` and the step's bound ``factor`` x the fixed
-step (the speed-accuracy chart's adaptive runs take 4.0), ``--over`` a JSON of scene or Config
+step (the speed-accuracy chart's adaptive runs take 4.0), or (``--dt-mode fixed``) a fixed step of
+``factor`` x the scene's (factors near 1, e.g. 0.96-1.04), ``--over`` a JSON of scene or Config
 overrides (e.g. '{"max_stencil_spread": Infinity}'); the failure count over the ensemble is the
 figure. Each run writes its HDF5 (the last good state of a failed one) and one line of
 ``results.jsonl`` in ``WORK/TAG``; a rerun skips the factors already done.
@@ -42,7 +43,8 @@ def run(args):
     for f in args.factors:
         if f in done:
             continue
-        scene = scenes.cadam_bump(d0=args.d0, scheme=args.scheme, adaptive_dt=True, dt=f * fixed, **over)
+        scene = scenes.cadam_bump(d0=args.d0, scheme=args.scheme, adaptive_dt=args.dt_mode == "adaptive",
+                                  dt=f * fixed, **over)
         h5 = folder / f"f{f:.3f}.h5"
         h5.unlink(missing_ok=True)  # an interrupted member starts again
         t0 = time.perf_counter()
@@ -52,14 +54,15 @@ def run(args):
         except SimulationError as e:
             diagnosis = str(e)
         d = io.read_diagnostics(h5)
-        rec = dict(factor=f, dt_bound=f * fixed, diagnosis=diagnosis, t_reached=float(d["t"][-1]) if d["t"].size else 0.0,
+        rec = dict(factor=f, dt=f * fixed, diagnosis=diagnosis, t_reached=float(d["t"][-1]) if d["t"].size else 0.0,
                    t_end=args.t_end, wall_s=time.perf_counter() - t0, steps=int(d["step"][-1]) if d["step"].size else 0,
                    wall_guarded=int(np.sum(d["wall_guarded"])), max_speed=float(d["max_speed"].max()) if d["t"].size else 0.0)
         with log.open("a") as fh:
             fh.write(json.dumps(rec) + "\n")
         print(f"{args.tag} factor {f}: {diagnosis[:100]} (t = {rec['t_reached']:.2f} s, {rec['wall_s']:.0f} s)", flush=True)
     meta = folder / "meta.json"
-    meta.write_text(json.dumps(dict(tag=args.tag, d0=args.d0, scheme=args.scheme, over=over, t_end=args.t_end,
+    meta.write_text(json.dumps(dict(tag=args.tag, d0=args.d0, scheme=args.scheme, dt_mode=args.dt_mode, over=over,
+                                    t_end=args.t_end,
                                     command=" ".join(sys.argv)), indent=2))
 
 
@@ -85,8 +88,8 @@ def report(args):
         fs = [r["factor"] for r in t["runs"]]
         ts = [r["t_reached"] for r in t["runs"]]
         ax.plot(fs, ts, "os^vd"[k % 5], mfc="none", label=f"{tag}: {t['failed']} of {t['members']} failed")
-    ax.set(xlabel="adaptive step bound / fixed step", ylabel="time reached [s]",
-           title="CADAM runs with the adaptive step: where each stopped")
+    ax.set(xlabel="step (adaptive: its bound) / the scene's fixed step", ylabel="time reached [s]",
+           title="CADAM ensembles: where each run stopped")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out / f"{args.name}.png", dpi=120)
@@ -102,6 +105,7 @@ def main(argv=None):
     ap.add_argument("--d0", type=float, default=0.15)
     ap.add_argument("--scheme", default="2nd-1st")
     ap.add_argument("--factors", type=float, nargs="+", default=list(FACTORS))
+    ap.add_argument("--dt-mode", choices=("adaptive", "fixed"), default="adaptive")
     ap.add_argument("--over", default="{}", help="JSON of scene / Config overrides")
     ap.add_argument("--t-end", type=float, default=40.0)
     ap.add_argument("--work", default="/work/jaxsph_runs/robustness")

@@ -395,18 +395,22 @@ def test_cores_benchmark_smoke(tmp_path):
 
 def test_robustness_benchmark_smoke(tmp_path):
     """benchmarks/robustness.py at tiny size: two members of a coarse CADAM ensemble (d0 = 0.3 m,
-    0.3 s) each recorded once (a rerun skips them), the report counting members and failures,
-    JSON and PNG."""
+    0.3 s) each recorded once (a rerun skips them), a fixed-step member apart, the report
+    counting members and failures per ensemble, JSON and PNG."""
     cmd = [sys.executable, str(ROOT / "benchmarks" / "robustness.py")]
     common = ["--work", str(tmp_path / "w"), "--results", str(tmp_path), "--name", "rb"]
     run = cmd + ["run", "--tag", "t", "--d0", "0.3", "--t-end", "0.3", "--factors", "3.9", "4.1"] + common
     for _ in range(2):
         r = subprocess.run(run, capture_output=True, text=True, timeout=600)
         assert r.returncode == 0, r.stderr[-2000:]
+    fixed = cmd + ["run", "--tag", "f", "--d0", "0.3", "--t-end", "0.05", "--factors", "1.0", "--dt-mode", "fixed"]
+    assert subprocess.run(fixed + common, capture_output=True, text=True, timeout=600).returncode == 0
     r = subprocess.run(cmd + ["report"] + common, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     t = json.loads((tmp_path / "rb.json").read_text())["tags"]["t"]
     assert t["members"] == 2 and [m["factor"] for m in t["runs"]] == [3.9, 4.1]
     assert t["failed"] == sum(m["diagnosis"] != "ok" for m in t["runs"])
     assert all(abs(m["t_reached"] - 0.3) < 0.05 or m["diagnosis"] != "ok" for m in t["runs"])
+    (f,) = json.loads((tmp_path / "rb.json").read_text())["tags"]["f"]["runs"]
+    assert f["diagnosis"] == "ok" and f["steps"] == 10 and 0.05 <= f["t_reached"] < 0.056  # dt = 0.0055 s
     assert (tmp_path / "rb.png").stat().st_size > 0
