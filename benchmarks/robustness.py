@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -25,6 +27,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import RESULTS, write  # noqa: E402
 
 FACTORS = (3.6, 3.65, 3.7, 3.75, 3.8, 3.85, 3.9, 3.95, 4.05, 4.1, 4.15, 4.2, 4.25, 4.3, 4.35, 4.4)
+
+
+def code_version(module) -> str:
+    """The commit of the checkout ``module`` was imported from (a worktree of another commit, say)."""
+    where = Path(module.__file__).resolve().parent
+    r = subprocess.run(["git", "-C", str(where), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    dirty = subprocess.run(["git", "-C", str(where), "status", "--porcelain", "--", "."], capture_output=True, text=True)
+    return (r.stdout.strip() or "unknown") + (" (modified)" if dirty.stdout.strip() else "")
 
 
 def run(args):
@@ -62,7 +72,7 @@ def run(args):
         print(f"{args.tag} factor {f}: {diagnosis[:100]} (t = {rec['t_reached']:.2f} s, {rec['wall_s']:.0f} s)", flush=True)
     meta = folder / "meta.json"
     meta.write_text(json.dumps(dict(tag=args.tag, d0=args.d0, scheme=args.scheme, dt_mode=args.dt_mode, over=over,
-                                    t_end=args.t_end,
+                                    t_end=args.t_end, code=code_version(jaxsph),
                                     command=" ".join(sys.argv)), indent=2))
 
 
@@ -79,8 +89,9 @@ def report(args):
         failed = [r for r in runs if r["diagnosis"] != "ok"]
         tags[m["tag"]] = dict(m, runs=runs, members=len(runs), failed=len(failed),
                               failed_factors=[r["factor"] for r in failed],
-                              wall_s_ok_median=sorted(r["wall_s"] for r in runs if r["diagnosis"] == "ok")[
-                                  (len(runs) - len(failed)) // 2] if len(runs) > len(failed) else None)
+                              wall_guarded=sum(r["wall_guarded"] for r in runs),
+                              wall_s_ok_median=statistics.median(r["wall_s"] for r in runs if r["diagnosis"] == "ok")
+                              if len(runs) > len(failed) else None)
     out = Path(args.results)
     path = write(args.name, dict(tags=tags), out)
     fig, ax = plt.subplots(figsize=(7, 3.5))
