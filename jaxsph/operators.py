@@ -333,7 +333,7 @@ def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_CO
     whose solution spiked to 250x the hydrostatic pressure. A positive diagonal (sum_j c_ij < 0,
     as on a regular lattice's outermost layer) is a wrong-signed row: unknown rows of that kind
     in a thin layer of water made the PPE return ~1 MPa (benchmarks/README.md, "The adaptive
-    2nd-1st failures and the guards").
+    2nd-1st failures and the two guards", and "Failure rate").
     """
     q = (p.dx * p.dx, p.dy * p.dy, p.dx * p.dy)  # 3 x (N, K); every quantity by component (_row_sums)
     vg = (p.vol * c.gx, p.vol * c.gy)  # 2 x (N, K) = first-order coefficients
