@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
 import subprocess
 import sys
@@ -35,6 +36,17 @@ def code_version(module) -> str:
     r = subprocess.run(["git", "-C", str(where), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
     dirty = subprocess.run(["git", "-C", str(where), "status", "--porcelain", "--", "."], capture_output=True, text=True)
     return (r.stdout.strip() or "unknown") + (" (modified)" if dirty.stdout.strip() else "")
+
+
+def scores(h5) -> dict:
+    """A member's gauge figures (``cadam.gauge_scores``, ``cadam.ritter_rms``): nRMSE per gauge,
+    their mean, and G4 against Ritter over the first 10 s."""
+    import cadam
+    from jaxsph import io, scenes
+
+    g = io.read_gauges(h5)
+    per = {k: v["nrmse"] for k, v in cadam.gauge_scores(g, scenes.cadam_data()).items()}
+    return dict(nrmse=per, mean_nrmse=sum(per.values()) / len(per), g4_ritter_rms=cadam.ritter_rms(g["G4"]["t"], g["G4"]["depth"]))
 
 
 def run(args):
@@ -67,6 +79,8 @@ def run(args):
         rec = dict(factor=f, dt=f * fixed, diagnosis=diagnosis, t_reached=float(d["t"][-1]) if d["t"].size else 0.0,
                    t_end=args.t_end, wall_s=time.perf_counter() - t0, steps=int(d["step"][-1]) if d["step"].size else 0,
                    wall_guarded=int(np.sum(d["wall_guarded"])), max_speed=float(d["max_speed"].max()) if d["t"].size else 0.0)
+        if diagnosis == "ok" and "gauges" not in over:  # the scene's four gauges
+            rec.update(scores(h5))
         with log.open("a") as fh:
             fh.write(json.dumps(rec) + "\n")
         print(f"{args.tag} factor {f}: {diagnosis[:100]} (t = {rec['t_reached']:.2f} s, {rec['wall_s']:.0f} s)", flush=True)
@@ -86,10 +100,19 @@ def report(args):
     for meta in sorted(Path(args.work).glob("*/meta.json")):
         m = json.loads(meta.read_text())
         runs = [json.loads(line) for line in (meta.parent / "results.jsonl").read_text().splitlines()]
+        for r in runs:  # members recorded before the scores were
+            h5 = meta.parent / f"f{r['factor']:.3f}.h5"
+            if r["diagnosis"] == "ok" and "mean_nrmse" not in r and h5.exists():
+                r.update(scores(h5))
         failed = [r for r in runs if r["diagnosis"] != "ok"]
+        scored = [r for r in runs if "mean_nrmse" in r]
+        def spread(k):  # mean and standard deviation over the members with a finite figure (NaN: too short)
+            v = [r[k] for r in scored if math.isfinite(r[k])]
+            return dict(mean=statistics.mean(v), sd=statistics.stdev(v), n=len(v)) if len(v) > 1 else None
         tags[m["tag"]] = dict(m, runs=runs, members=len(runs), failed=len(failed),
                               failed_factors=[r["factor"] for r in failed],
                               wall_guarded=sum(r["wall_guarded"] for r in runs),
+                              mean_nrmse=spread("mean_nrmse"), g4_ritter_rms=spread("g4_ritter_rms"),
                               wall_s_ok_median=statistics.median(r["wall_s"] for r in runs if r["diagnosis"] == "ok")
                               if len(runs) > len(failed) else None)
     out = Path(args.results)
@@ -105,7 +128,9 @@ def report(args):
     fig.tight_layout()
     fig.savefig(out / f"{args.name}.png", dpi=120)
     for tag, t in tags.items():
-        print(f"{tag}: {t['failed']} of {t['members']} failed {t['failed_factors']}")
+        fig_ = lambda k: f"{t[k]['mean']:.4f} +- {t[k]['sd']:.4f}" if t[k] else "-"
+        print(f"{tag}: {t['failed']} of {t['members']} failed {t['failed_factors']}; completed members: mean nRMSE "
+              f"{fig_('mean_nrmse')}, G4 against Ritter {fig_('g4_ritter_rms')}")
     print(path)
 
 

@@ -410,6 +410,9 @@ def test_robustness_benchmark_smoke(tmp_path):
     t = json.loads((tmp_path / "rb.json").read_text())["tags"]["t"]
     assert t["members"] == 2 and [m["factor"] for m in t["runs"]] == [3.9, 4.1]
     assert t["failed"] == sum(m["diagnosis"] != "ok" for m in t["runs"])
+    ok = [m for m in t["runs"] if m["diagnosis"] == "ok"]
+    assert all(set(m["nrmse"]) == {"G4", "G10", "G13", "G20"} for m in ok)  # scored: NaN, 0.3 s before any record
+    assert t["mean_nrmse"] is None and t["g4_ritter_rms"] is None  # no member with finite figures to summarize
     assert all(abs(m["t_reached"] - 0.3) < 0.05 or m["diagnosis"] != "ok" for m in t["runs"])
     (f,) = json.loads((tmp_path / "rb.json").read_text())["tags"]["f"]["runs"]
     assert f["diagnosis"] == "ok" and f["steps"] == 10 and 0.05 <= f["t_reached"] < 0.056  # dt = 0.0055 s
