@@ -82,9 +82,9 @@ class Config:
     or whose coefficients spread over more than this times their sum (sum |c_ij| > spread
     sum c_ij: a near-singular or wrong-signed PPE row) take the Espanol-Revenga stencil
     (``operators.sph2``; inf, the default: no such check; the dam-break scenes use 20, above the
-    still tank's 7; a regular lattice's only rows with D_i >= 0 are its outermost layer). Not for
-    still water: the paper's tank at R = 10 cm, d0 = 2.5 cm gives 21 % pressure L2 at 1 s with it
-    against 1.8 % without (the surface's steps in the bed-fitted frame have such rows).
+    still tank's 7; a regular lattice's only rows with D_i >= 0 are its outermost layer). Off in
+    the hydrostatic scenes: there every row it would reject is a Dirichlet surface row, and it was
+    not found to help (benchmarks/README.md, "The sign of the diagonal").
     Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
     surface_offset: Dirichlet value rho0 g max(n_y, 0) delta instead of 0 (jaxsph.pressure);
     surface_depth: how delta is found, "half_spacing" (default: d0 / 2 on every flagged particle)
