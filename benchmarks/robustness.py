@@ -38,6 +38,18 @@ def code_version(module) -> str:
     return (r.stdout.strip() or "unknown") + (" (modified)" if dirty.stdout.strip() else "")
 
 
+def member_path(folder: Path, factor: float) -> Path:
+    """A member's HDF5 output in its ensemble's folder."""
+    return folder / f"f{factor:.3f}.h5"
+
+
+def mean_sd(values) -> dict | None:
+    """Mean and standard deviation of the finite ``values`` (NaN: a record too short to score);
+    None below two."""
+    v = [x for x in values if math.isfinite(x)]
+    return dict(mean=statistics.mean(v), sd=statistics.stdev(v), n=len(v)) if len(v) > 1 else None
+
+
 def scores(h5) -> dict:
     """A member's gauge figures (``cadam.gauge_scores``, ``cadam.ritter_rms``): nRMSE per gauge,
     their mean, and G4 against Ritter over the first 10 s."""
@@ -67,7 +79,7 @@ def run(args):
             continue
         scene = scenes.cadam_bump(d0=args.d0, scheme=args.scheme, adaptive_dt=args.dt_mode == "adaptive",
                                   dt=f * fixed, **over)
-        h5 = folder / f"f{f:.3f}.h5"
+        h5 = member_path(folder, f)
         h5.unlink(missing_ok=True)  # an interrupted member starts again
         t0 = time.perf_counter()
         try:
@@ -101,18 +113,16 @@ def report(args):
         m = json.loads(meta.read_text())
         runs = [json.loads(line) for line in (meta.parent / "results.jsonl").read_text().splitlines()]
         for r in runs:  # members recorded before the scores were
-            h5 = meta.parent / f"f{r['factor']:.3f}.h5"
+            h5 = member_path(meta.parent, r["factor"])
             if r["diagnosis"] == "ok" and "mean_nrmse" not in r and h5.exists():
                 r.update(scores(h5))
         failed = [r for r in runs if r["diagnosis"] != "ok"]
         scored = [r for r in runs if "mean_nrmse" in r]
-        def spread(k):  # mean and standard deviation over the members with a finite figure (NaN: too short)
-            v = [r[k] for r in scored if math.isfinite(r[k])]
-            return dict(mean=statistics.mean(v), sd=statistics.stdev(v), n=len(v)) if len(v) > 1 else None
         tags[m["tag"]] = dict(m, runs=runs, members=len(runs), failed=len(failed),
                               failed_factors=[r["factor"] for r in failed],
                               wall_guarded=sum(r["wall_guarded"] for r in runs),
-                              mean_nrmse=spread("mean_nrmse"), g4_ritter_rms=spread("g4_ritter_rms"),
+                              mean_nrmse=mean_sd(r["mean_nrmse"] for r in scored),
+                              g4_ritter_rms=mean_sd(r["g4_ritter_rms"] for r in scored),
                               wall_s_ok_median=statistics.median(r["wall_s"] for r in runs if r["diagnosis"] == "ok")
                               if len(runs) > len(failed) else None)
     out = Path(args.results)
