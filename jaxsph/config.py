@@ -175,7 +175,10 @@ class Config:
     fixed in reverse and forward mode (stop_gradient): the forward run is unchanged, the gradient
     is that of the run with the correction taken as a given forcing (a surrogate that stays
     bounded where the exact one explodes); shifting / shifting_coeff (D = A h^2) /
-    shifting_cap (x d0 per step).
+    shifting_cap (x d0 per step) / shifting_dt: 0 (the default, the paper's) shifts by D every
+    step, so a run's shifting per unit time is D / dt and a smaller step shifts more; a time > 0
+    [time] scales D by dt / shifting_dt, the dose of a step of shifting_dt at any step (an adaptive
+    or refined step then shifts the same per unit time; benchmarks/README.md "Shifting per step").
     reproject: extra projections of the corrected velocity (0: the paper's one). The approximate
     projection's Laplacian is not the divergence of its gradient where the support is one-sided,
     so the corrected field keeps a divergence near the free surface; each re-projection solves
@@ -260,6 +263,7 @@ class Config:
     shifting: bool = True
     shifting_coeff: float = 0.2
     shifting_cap: float = 0.1
+    shifting_dt: float = 0.0
     reproject: int = 0
     reproject_tol: float = 1e-3
     bed_roughness: float = 0.0
@@ -345,6 +349,8 @@ class Config:
                 raise ValueError(f"Config.gauges: gauge {name!r} at x = {x!r} is outside the box "
                                  f"{self.box_lower[0]} <= x <= {self.box_upper[0]}")
         _positive("gauge_h", self.gauge_h)
+        if not (np.isfinite(self.shifting_dt) and self.shifting_dt >= 0):
+            raise ValueError(f"Config.shifting_dt must be >= 0 (a time; 0: D every step), got {self.shifting_dt!r}")
         if not (np.isfinite(self.bed_roughness) and self.bed_roughness >= 0):
             raise ValueError(f"Config.bed_roughness must be >= 0 (a roughness length; 0: off), got {self.bed_roughness!r}")
         if isinstance(self.support_slots, (bool, np.bool_)) or not (

@@ -308,7 +308,8 @@ def make_step(config: Config):
             # near the surface: a surface particle in the whole list (its skin's pairs included),
             # as before the compaction (Config.support_slots) dropped those pairs from pr
             near = free | jnp.any(pair_mask(nbrs.idx) & free[nbrs.idx], 1)
-            sx, sz = stabilization.shifting(pr, fluid, free, d0=d0, h=h, coeff=config.shifting_coeff,
+            coeff = config.shifting_coeff * (dt / config.shifting_dt if config.shifting_dt > 0 else 1.0)
+            sx, sz = stabilization.shifting(pr, fluid, free, d0=d0, h=h, coeff=coeff,
                                             cap=config.shifting_cap, min_neighbors=config.min_neighbors,
                                             near=near)
             gu1, gv1 = grad1(u1), grad1(v1)  # Taylor correction of the velocity

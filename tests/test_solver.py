@@ -155,6 +155,24 @@ def test_contact_mode_equals_the_default_while_no_pair_is_close(reference_run):
         np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=0, atol=1e-8 * scale)
 
 
+def test_shifting_dt_gives_each_step_the_dose_of_a_step_of_that_length(reference_run):
+    """Config.shifting_dt scales the shifting's D by dt / shifting_dt: with shifting_dt = 2 dt,
+    40 steps of the tank equal those with half the coefficient shifted every step, to within
+    2 % of how far either is from the default run (the two are different programs, and the still
+    tank amplifies their rounding: 0.03-0.6 % of that distance measured, 2.5 % after 120 steps)."""
+    scene, _, _ = reference_run  # its compiled 40-step chunk is reused
+    dt = float(scene.params.dt)
+    ref, _ = run_steps(scene, n=40)
+    a, _ = run_steps(scenes.hydrostatic(shifting_dt=2 * dt, **COARSE), n=40)
+    b, _ = run_steps(scenes.hydrostatic(shifting_coeff=0.5 * scene.config.shifting_coeff, **COARSE), n=40)
+    assert int(a.status) == 0 and int(b.status) == 0
+    for field in ("xi", "zeta", "u", "v", "p"):
+        x, y, r = (np.asarray(getattr(s, field)) for s in (a, b, ref))
+        assert np.max(np.abs(x - y)) < 0.02 * np.max(np.abs(x - r)), field
+    with pytest.raises(ValueError, match="shifting_dt must be >= 0"):
+        dataclasses.replace(scene.config, shifting_dt=-1.0)
+
+
 def test_frozen_ds_gradient_drops_only_the_stabilizer_term():
     """Config.ds_gradient=False: the dynamic stabilizer is a given forcing in derivatives. On a
     tank whose fluid columns are squeezed to 0.8 d0 (< d_DS = 0.9 d0, so the stabilizer acts), the
