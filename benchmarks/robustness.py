@@ -127,14 +127,14 @@ def report(args):
                               if len(runs) > len(failed) else None)
     out = Path(args.results)
     path = write(args.name, dict(tags=tags), out)
-    fig, ax = plt.subplots(figsize=(7, 3.5))
+    fig, ax = plt.subplots(figsize=(10, 4))
     for k, (tag, t) in enumerate(tags.items()):
         fs = [r["factor"] for r in t["runs"]]
         ts = [r["t_reached"] for r in t["runs"]]
         ax.plot(fs, ts, "os^vd"[k % 5], mfc="none", label=f"{tag}: {t['failed']} of {t['members']} failed")
     ax.set(xlabel="step (adaptive: its bound) / the scene's fixed step", ylabel="time reached [s]",
            title="CADAM ensembles: where each run stopped")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside the axes: many ensembles
     fig.tight_layout()
     fig.savefig(out / f"{args.name}.png", dpi=120)
     for tag, t in tags.items():
