@@ -51,6 +51,13 @@ def _positive(name, v):
     if not (np.isfinite(v) and v > 0):
         raise ValueError(f"Config.{name} must be > 0, got {v!r}")
 
+
+def _nonnegative(name, v, meaning):
+    """ValueError unless v is finite and >= 0; ``meaning`` says what the value is (and what 0 does)."""
+    if not (np.isfinite(v) and v >= 0):
+        raise ValueError(f"Config.{name} must be >= 0 ({meaning}), got {v!r}")
+
+
 # Still water (a tank at rest, gentle waves): the options that keep a still tank still, each a
 # local error of the first steps removed (benchmarks/README.md "The still tank's surface"; the
 # cone scan for beds steeper than |h'| ~ 2), and
@@ -349,10 +356,8 @@ class Config:
                 raise ValueError(f"Config.gauges: gauge {name!r} at x = {x!r} is outside the box "
                                  f"{self.box_lower[0]} <= x <= {self.box_upper[0]}")
         _positive("gauge_h", self.gauge_h)
-        if not (np.isfinite(self.shifting_dt) and self.shifting_dt >= 0):
-            raise ValueError(f"Config.shifting_dt must be >= 0 (a time; 0: D every step), got {self.shifting_dt!r}")
-        if not (np.isfinite(self.bed_roughness) and self.bed_roughness >= 0):
-            raise ValueError(f"Config.bed_roughness must be >= 0 (a roughness length; 0: off), got {self.bed_roughness!r}")
+        _nonnegative("shifting_dt", self.shifting_dt, "a time; 0: D every step")
+        _nonnegative("bed_roughness", self.bed_roughness, "a roughness length; 0: off")
         if isinstance(self.support_slots, (bool, np.bool_)) or not (
                 isinstance(self.support_slots, (int, np.integer)) and self.support_slots >= 0):
             raise ValueError(f"Config.support_slots must be an int >= 0 (kernel-support slots per particle; 0: 1.25 x "
