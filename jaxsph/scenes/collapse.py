@@ -17,7 +17,6 @@ from .. import bathymetry as bm
 from ..config import SCHEMES, Params, check_params
 from ..state import FLUID
 from . import Scene
-from .dambreak import SHIFTING_COEFF, shifting_defaults
 from .tank import check_multiple, check_positive, column_particles, initial_state, tank_config
 
 LAYERS = 3
@@ -41,8 +40,6 @@ PARAMETERS = (
     ("xsph", True, "XSPH on free-surface particles"),
     ("dynamic_stabilizer", True, "dynamic stabilizer"),
     ("shifting", True, "optimized particle shifting"),
-    ("shifting_coeff", SHIFTING_COEFF, "shifting D = coeff h^2 per step of shifting_dt (the paper's 0.2; Config)"),
-    ("shifting_dt", None, "step whose dose of shifting every step gets per unit time [s]; default the scene's fixed dt (Config)"),
 )
 
 
@@ -74,14 +71,12 @@ def column_collapse(a=MM_WIDTH, n2=2.0, d0=None, length=None, scheme="2nd-1st", 
     check_positive("t_end", t_end)
     check_positive("output_interval", output_interval)
     height = n2 * a
-    fixed_dt = 0.1 * d0 / (2.0 * math.sqrt(g * height))
-    dt = fixed_dt if dt is None else dt
+    dt = 0.1 * d0 / (2.0 * math.sqrt(g * height)) if dt is None else dt
     alpha = 50.0 * dt if alpha is None else alpha
     flat = bm.Flat(0.0)
     params = Params(bathymetry=flat, nu=nu, alpha=alpha, gravity=g, rho0=rho0, dt=dt)
     check_params(params)
     width = math.floor(length / d0 + 1e-9) * d0
-    config_overrides = shifting_defaults(fixed_dt, config_overrides)  # the dam breaks' shifting
     wall_top = 1.25 * height + LAYERS * d0
     config = tank_config(width, wall_top, d0, LAYERS, headroom=height, scheme=scheme, transform=False, dtype=dtype,
                          xsph=xsph, dynamic_stabilizer=dynamic_stabilizer, shifting=shifting,

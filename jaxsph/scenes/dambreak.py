@@ -22,12 +22,6 @@ LAYERS = 3
 # guard also rejects every row with a positive diagonal (thin layers: spikes of ~1 MPa)
 STENCIL_SPREAD = 20.0
 GUARDS = dict(wall_guard=True, max_stencil_spread=STENCIL_SPREAD)  # the dam breaks' Config defaults
-# The dam breaks' shifting: half the paper's D = 0.2 h^2 a step, and that at the scene's fixed step
-# (Config.shifting_dt = the default dt of its d0), so the dose per unit time does not depend on the
-# step taken (an adaptive step or another dt). The half: the least change from the paper that the
-# collapsing column's front accepts (Martin & Moyce; benchmarks/README.md "Shifting per step");
-# the paper's full dose runs 8.7 % ahead of that front, 0.135-0.5 of it within 2-2.4 %.
-SHIFTING_COEFF = 0.1
 
 _COMMON = (
     ("scheme", "2nd-1st", f"operator set of Table 1, one of {SCHEMES}"),
@@ -38,8 +32,6 @@ _COMMON = (
     ("xsph", True, "XSPH on free-surface particles"),
     ("dynamic_stabilizer", True, "dynamic stabilizer"),
     ("shifting", True, "optimized particle shifting"),
-    ("shifting_coeff", SHIFTING_COEFF, "shifting D = coeff h^2 per step of shifting_dt (the paper's 0.2; Config)"),
-    ("shifting_dt", None, "step whose dose of shifting every step gets per unit time [s]; default the scene's fixed dt (Config)"),
     ("gauges", None, "water-level gauges ((name, x), ...); default the scene's"),
     ("wall_guard", GUARDS["wall_guard"], "mirror a fluid particle the step carried past a wall back (Config.wall_guard)"),
     ("max_stencil_spread", GUARDS["max_stencil_spread"], "SPH(2) rows with a non-negative diagonal or spread beyond this x their sum take Espanol-Revenga's (Config)"),
@@ -85,13 +77,6 @@ CADAM_PARAMETERS = (
 CADAM_GAUGES = (("G4", 19.5), ("G10", 25.5), ("G13", 28.5), ("G20", 35.5))
 
 
-def shifting_defaults(fixed_dt: float, overrides: dict) -> dict:
-    """``overrides`` with the dam breaks' shifting (see SHIFTING_COEFF) where they do not set it (or set
-    shifting_dt None) for a scene whose fixed step is ``fixed_dt`` [s]."""
-    out = {k: v for k, v in overrides.items() if not (k == "shifting_dt" and v is None)}
-    return {"shifting_coeff": SHIFTING_COEFF, "shifting_dt": float(fixed_dt), **out}
-
-
 def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, length, gate, h0, sill, sill_height,
            pool_level, pool_from, t_end, output_interval, scheme, rounding, dtype, ppe_solver,
            adaptive_dt, xsph, dynamic_stabilizer, shifting, default_dt, **config_overrides) -> Scene:
@@ -124,8 +109,7 @@ def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, l
     params = Params(bathymetry=bed, nu=nu, alpha=alpha, gravity=g, rho0=rho0, dt=dt)
     check_params(params)
     wall_top = 2.0 * h0 + LAYERS * d0
-    # the guards: spray on the bed, sparse surface clouds
-    config_overrides = {**GUARDS, **shifting_defaults(default_dt(d0), config_overrides)}
+    config_overrides = {**GUARDS, **config_overrides}  # spray on the bed, sparse surface clouds
     config = tank_config(width, wall_top, d0, LAYERS, headroom=2.0 * h0, scheme=scheme, transform=True,
                          dtype=dtype, ppe_solver=ppe_solver, xsph=xsph, dynamic_stabilizer=dynamic_stabilizer,
                          shifting=shifting, adaptive_dt=adaptive_dt,
@@ -134,8 +118,7 @@ def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, l
     # unstretched: a column holds n d0 of water with n = round(depth / d0); a stretched column
     # would start compressed and expand to n d0 anyway (every particle has volume d0^2)
     xi, zeta, kind = column_particles(width, wall_top, d0, LAYERS, surface, bed, stretch=False)
-    args.update(dt=dt, alpha=alpha, rounding=rounding, sill=[x0, xc, x1], shifting_coeff=config.shifting_coeff,
-                shifting_dt=config.shifting_dt)
+    args.update(dt=dt, alpha=alpha, rounding=rounding, sill=[x0, xc, x1])
     return Scene(name, config, params, initial_state(xi, zeta, kind, dtype), args, units, t_end,
                  output_interval)
 
