@@ -118,6 +118,7 @@ def test_dambreak_front_benchmark_smoke(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     res = json.loads((tmp_path / "dambreak_front_d2_t0.1.json").read_text())
     assert len(res["fronts"]) == 3 and res["fronts"][-1]["leading"] > 239.0
+    assert len(res["runs"]) == 1 and res["g1_ritter_volume"] > res["g1_ritter"] > 0
     assert res["fronts"][-1]["coherent"] <= res["fronts"][-1]["leading"]
     run = lambda *a: subprocess.run([sys.executable, str(ROOT / "benchmarks" / "sill_flume.py"), *map(str, a)],
                                     capture_output=True, text=True, timeout=600)
