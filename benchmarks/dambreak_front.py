@@ -25,6 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import jaxsph  # noqa: E402
 from common import RESULTS, write  # noqa: E402
 from jaxsph import io, scenes  # noqa: E402
+from jaxsph.driver import SimulationError  # noqa: E402
 from jaxsph.scenes.dambreak import SILL_GAUGES, arrival_time, front_celerity, ritter_volume_arrival  # noqa: E402
 
 G1 = dict(SILL_GAUGES)["G1"]
@@ -66,19 +67,24 @@ def main(argv=None):
     for chunk in args.chunks:
         out = args.work / f"front_{tag}_c{chunk}.h5"
         t0 = time.perf_counter()
-        jaxsph.run(scene, t_end=args.t_end, out=out, chunk=chunk, progress=False)
+        try:
+            jaxsph.run(scene, t_end=args.t_end, out=out, chunk=chunk, progress=False)
+            diagnosis = "ok"
+        except SimulationError as e:  # the record up to the last good state still counts
+            diagnosis = str(e)
         wall = time.perf_counter() - t0
         rows = fronts(out, args.d0, p["sill"][0])
         for r in rows:
             r["ritter"] = gate + c * r["t"]
         g1 = io.read_gauges(out)["G1"]
         arrival = arrival_time(g1["t"], g1["depth"], 0.02 * h0)
-        runs.append({"chunk": chunk, "wall_s": wall, "g1_arrival": arrival, "fronts": rows})
+        runs.append({"chunk": chunk, "wall_s": wall, "g1_arrival": arrival, "diagnosis": diagnosis, "fronts": rows})
         last = rows[-1]
         print(f"d0 = {args.d0} cm, chunk {chunk}, t = {last['t']:.2f} s: coherent front advance "
               f"{(last['coherent'] - gate) / (c * last['t']):.2f}, leading water "
               f"{(last['leading'] - gate) / (c * last['t']):.2f} of Ritter's; G1 arrival {arrival:.3f} s "
-              f"(Ritter's tip {(G1 - gate) / c:.3f} s, first d0^2 {volume_arrival:.3f} s); {wall:.0f} s wall", flush=True)
+              f"(Ritter's tip {(G1 - gate) / c:.3f} s, first d0^2 {volume_arrival:.3f} s); {wall:.0f} s wall; "
+              f"{diagnosis[:80]}", flush=True)
     arrivals = np.array([r["g1_arrival"] for r in runs])  # NaN: not by t_end
     reached = arrivals[np.isfinite(arrivals)]
     result = {"d0": args.d0, "t_end": args.t_end, "overrides": extra, "h0_lattice": h0, "celerity": c,
