@@ -131,6 +131,24 @@ def scene(dx: float, dt: float, ppe_precond: str, **config):
     return Scene("pysph_dam_break", config, params, initial_state(xi, zeta, kind, config.dtype), {"dx": dx}, "SI", 1.0, 0.1)
 
 
+def front(state) -> dict:
+    """The surge front of a state: the furthest fluid particle from the upstream wall, as Z / a, at
+    T = t sqrt(2 g / a) (a = the column's width), against Martin & Moyce's Z / a at that T (their
+    n^2 = 2 column, as this one: ``scenes.surge_front_data``; None outside their records)."""
+    import numpy as np
+
+    from jaxsph import scenes
+
+    fluid = np.asarray(state.kind) == 0
+    z = float(np.asarray(state.xi)[fluid].max()) / W_COLUMN  # flat bed: xi = x
+    big_t = float(state.t) * math.sqrt(2.0 * G / W_COLUMN)
+    mm = scenes.surge_front_data()["Martin & Moyce 1952, a = 2.25 in"]
+    inside = mm["T"].min() <= big_t <= mm["T"].max()
+    z_mm = float(np.interp(big_t, mm["T"], mm["Z"])) if inside else None
+    return dict(t_reached=float(state.t), front_T=big_t, front_Z_over_a=z, front_Z_martin_moyce=z_mm,
+                front_error=z / z_mm - 1 if z_mm else None)
+
+
 def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, **config) -> dict:
     """jaxsph.run (the driver: neighbor reallocation, error diagnosis) in chunks of 25 steps.
 
@@ -138,7 +156,8 @@ def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, **config) -
     nor a call that overflowed or followed a reallocation, nor the last call, which may stop short at
     t_end); overall_us_per_particle_step: every call after the first over the steps they advanced
     (reallocations and their recompiles included). Per simulated second: the same two, the steps
-    taken at the run's mean dt (t_end / steps; the step is adaptive, bounded by dt)."""
+    taken at the run's mean dt (the time reached / steps; the step is adaptive, bounded by dt); the
+    surge front of the final state against Martin & Moyce's (``front``)."""
     import numpy as np
 
     import jaxsph
@@ -148,16 +167,18 @@ def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, **config) -
     timings, events, res = [], [], dict(particles=n)
     steps = 0
     try:
-        steps = int(jaxsph.run(sc, t_end, None, chunk=25, output_interval=t_end, progress=False,
-                               timings=timings, events=events).step)
+        final = jaxsph.run(sc, t_end, None, chunk=25, output_interval=t_end, progress=False,
+                           timings=timings, events=events)
         res["diagnosis"] = "ok"
     except jaxsph.SimulationError as e:
         res["diagnosis"] = str(e)
-        steps = int(e.state.step)
+        final = e.state
+    steps = int(final.step)
+    res.update(front(final))
     overflowed = {e["call"] for e in events}
     bad = {0, len(timings) - 1} | overflowed | {c + 1 for c in overflowed}  # compiling, cut short or short
     steady = [t for i, t in enumerate(timings) if i not in bad]
-    mean_dt = t_end / max(steps, 1)
+    mean_dt = float(final.t) / max(steps, 1)  # the steps over the time they reached (t_end or a little past)
     res.update(chunks=len(timings), steps=steps, mean_dt=mean_dt, reallocations=events,
                compile_s=compile_estimate(timings), chunk_wall_s=timings, steady_chunks=len(steady))
     if steady:
@@ -189,6 +210,8 @@ def main():
         ap.add_argument(flag, dest=field, type=kind, nargs="+", default=[None], choices=choices,
                         help=f"jaxsph's Config.{field}, each value run in turn (default: the Config default); "
                              f"results keyed <precond> followed by {fmt.replace('{:g}', '<value>').replace('{}', '<value>')}")
+    ap.add_argument("--dt-bounds", type=float, nargs="+", default=[1.0],
+                    help="jaxsph's adaptive step bound as multiples of the step sisph took (one run each)")
     ap.add_argument("--split", type=int, default=0, metavar="STEPS",
                     help="also split a jaxsph step's cost (common.step_split after 2 x STEPS steps from rest)")
     ap.add_argument("--skip-pysph", action="store_true", help="jaxsph only (the suite's smoke run)")
@@ -214,9 +237,11 @@ def main():
     out["dt_jaxsph_max"] = dt
     keys = []
     fields = [field for _, field, _, _, _ in SWEEPS]
-    for p, *values in itertools.product(args.preconds, *(getattr(args, f) for f in fields)):
+    for bound, p, *values in itertools.product(args.dt_bounds, args.preconds, *(getattr(args, f) for f in fields)):
         key = p + "".join("" if v is None else fmt.format(v) for v, (_, _, _, fmt, _) in zip(values, SWEEPS))
-        out["jaxsph"][key] = run_jaxsph(args.dx, dt, args.t[1], p, **dict(zip(fields, values)))
+        key += "" if bound == 1.0 else f"_bound{bound:g}"
+        out["jaxsph"][key] = run_jaxsph(args.dx, bound * dt, args.t[1], p, **dict(zip(fields, values)))
+        out["jaxsph"][key]["dt_bound"] = bound * dt
         keys.append(key)
         print("jaxsph 2nd-1st", key, out["jaxsph"][key], flush=True)
     if args.split:
@@ -231,6 +256,7 @@ def main():
         for p in keys for s in out["pysph"] if "us_per_particle_step" in out["jaxsph"][p]}
     print(json.dumps(out["ratios"], indent=1))
     tols = "".join(fmt.format(v) for _, field, _, fmt, _ in SWEEPS for v in getattr(args, field) if v is not None)
+    tols += "".join(f"_bound{b:g}" for b in args.dt_bounds if b != 1.0)
     print(write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else "") + tols, out, args.results))
 
 

@@ -103,6 +103,7 @@ def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
     out = json.loads((tmp_path / "pysph_compare_jaxsph_only.json").read_text())
     j = out["jaxsph"]["jacobi"]
     assert j["diagnosis"] == "ok" and j["chunks"] >= 1 and j["steps"] >= 1
+    assert j["front_Z_over_a"] > 0.9 and j["t_reached"] > 0.04 and j["front_Z_martin_moyce"] is None  # T < their first
     assert out["jaxsph_split"]["jacobi"]["split_ms"]["ppe"] > 0
     r = run(ROOT / "benchmarks" / "surface_study.py", "--rsin", "6", "--d0", "2.5", "--t-end", "0.005", "--bed", "cos",
             "--variant", "flagged", '{"free_surface_width": 0.0}', "--work", tmp_path / "runs", "--results", tmp_path)
