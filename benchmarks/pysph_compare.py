@@ -83,14 +83,17 @@ def ensure_env(env: Path) -> Path:
     return py
 
 
-def run_pysph(py: Path, scheme: str, dx: float, tf: float, work: Path, cpus: int | None = None) -> dict:
+def run_pysph(py: Path, scheme: str, dx: float, tf: float, work: Path, cpus: int | None = None,
+              timestep: float | None = None) -> dict:
     """One PySPH run of ``scheme`` to ``tf`` [s], timed from outside, one OpenMP thread per CPU:
-    every CPU this process may use, or (``cpus``) its first ``cpus`` of them (``common.pinned``)."""
+    every CPU this process may use, or (``cpus``) its first ``cpus`` of them (``common.pinned``);
+    ``timestep`` [s]: PySPH's --timestep (None: the example's own, 1e-3 s for sisph)."""
     work.mkdir(parents=True, exist_ok=True)
     driver = work / "driver.py"
     driver.write_text(DRIVER)
     cmd = [str(py), str(driver), "--scheme", scheme, "--openmp", "--dx", str(dx), "--tf", str(tf),
            "-d", str(work / f"{scheme}_tf{tf:g}"), "--disable-output", "-q"]
+    cmd += [] if timestep is None else ["--timestep", str(timestep)]
     threads = usable_cores() if cpus is None else cpus
     t0 = time.perf_counter()
     r = subprocess.run(pinned(cpus) + cmd, capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
@@ -101,10 +104,11 @@ def run_pysph(py: Path, scheme: str, dx: float, tf: float, work: Path, cpus: int
     return dict(wall_s=wall, particles=grab("PARTICLES"), steps=grab("ITERATIONS"), tf=tf, threads=threads)
 
 
-def pysph_cost(py: Path, scheme: str, dx: float, t: tuple[float, float], work: Path, cpus: int | None = None) -> dict:
+def pysph_cost(py: Path, scheme: str, dx: float, t: tuple[float, float], work: Path, cpus: int | None = None,
+               timestep: float | None = None) -> dict:
     """PySPH's cost per particle-step and per simulated second for ``scheme``: runs to the two end
     times ``t`` [s] (``run_pysph``), their difference (start-up and code generation cancel)."""
-    a, b = (run_pysph(py, scheme, dx, tf, work, cpus) for tf in t)
+    a, b = (run_pysph(py, scheme, dx, tf, work, cpus, timestep) for tf in t)
     wall = b["wall_s"] - a["wall_s"]
     return dict(runs=[a, b], particles=b["particles"], threads=b["threads"],
                 us_per_particle_step=1e6 * wall / max(b["steps"] - a["steps"], 1) / b["particles"],
@@ -210,6 +214,9 @@ def main():
         ap.add_argument(flag, dest=field, type=kind, nargs="+", default=[None], choices=choices,
                         help=f"jaxsph's Config.{field}, each value run in turn (default: the Config default); "
                              f"results keyed <precond> followed by {fmt.replace('{:g}', '<value>').replace('{}', '<value>')}")
+    ap.add_argument("--pysph-timestep", type=float, default=None,
+                    help="sisph's fixed step [s] (default the example's: 1e-3 s, which blows up between 0.4 and "
+                         "0.45 s at dx = 0.01; the 0.125 h / sqrt(2 g H) it prints, 2.6e-4 s, runs through)")
     ap.add_argument("--dt-bounds", type=float, nargs="+", default=[1.0],
                     help="jaxsph's adaptive step bound as multiples of the step sisph took (one run each)")
     ap.add_argument("--split", type=int, default=0, metavar="STEPS",
@@ -227,8 +234,9 @@ def main():
         out["pysph"] = json.loads((args.results / "pysph_compare.json").read_text())["pysph"]
     for scheme in [] if args.skip_pysph or args.reuse_pysph else args.schemes:
         py = ensure_env(args.env)
-        run_pysph(py, scheme, args.dx, args.t[0] / 2, args.work)  # generates and compiles its code
-        out["pysph"][scheme] = pysph_cost(py, scheme, args.dx, tuple(args.t), args.work)
+        step = args.pysph_timestep if scheme == "sisph" else None
+        run_pysph(py, scheme, args.dx, args.t[0] / 2, args.work, timestep=step)  # generates and compiles its code
+        out["pysph"][scheme] = pysph_cost(py, scheme, args.dx, tuple(args.t), args.work, timestep=step)
         print("pysph", scheme, out["pysph"][scheme], flush=True)
     if "sisph" in out["pysph"]:  # the step sisph took (the stock example's solver set-up leaves
         # PySPH's default dt in place of the 0.125 h / sqrt(2 g H) it prints): jaxsph may use it too
@@ -257,6 +265,7 @@ def main():
     print(json.dumps(out["ratios"], indent=1))
     tols = "".join(fmt.format(v) for _, field, _, fmt, _ in SWEEPS for v in getattr(args, field) if v is not None)
     tols += "".join(f"_bound{b:g}" for b in args.dt_bounds if b != 1.0)
+    tols += "" if args.pysph_timestep is None else f"_sisph{args.pysph_timestep:g}"
     print(write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else "") + tols, out, args.results))
 
 
