@@ -1,6 +1,7 @@
 """jaxsph against PySPH 1.0b2 on PySPH's 2D dam break, in one go, on this machine.
 
   python benchmarks/pysph_compare.py [--dx 0.01] [--t 0.05 0.1] [--schemes sisph iisph]
+      [--pysph-timestep 0.00026] [--dt-bounds 1 4]
 
 PySPH lives in its own virtual environment (``--env``, default benchmarks/.pysph-env, created
 and built on first use: ``pip install numpy cython mako compyle cyarray pytools beaker`` then
@@ -22,8 +23,10 @@ but its second solver configuration leaves PySPH's default in place), with each 
 less than t where the step shrinks), through the driver (which reallocates the neighbor list on
 overflow) in chunks of 25 steps: the cost per step is the median compiled chunk (the first call, the calls
 that overflowed and the recompiling calls after a reallocation left out); the overall cost counts
-every call after the first. The time per simulated second assumes every step took the upper bound
-(a lower bound on jaxsph's cost, the adaptive step may shrink).
+every call after the first. The time per simulated second takes the run's mean step (the time it
+reached over its steps). ``--dt-bounds`` runs jaxsph with other bounds (multiples of sisph's step),
+``--pysph-timestep`` sets sisph's step: its default, 1e-3 s, blows up between 0.4 and 0.45 s at
+dx = 0.01 (benchmarks/README.md), the 2.6e-4 s the example prints runs through.
 Reports us per particle-step and wall seconds per simulated second for each, and the ratios.
 With --split STEPS also where a jaxsph step's time goes (``common.step_split``: neighbor update,
 operator set-up, the first PPE solve, the rest) at step 2 x STEPS of the run from rest.
