@@ -172,7 +172,6 @@ def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, **config) -
     sc = scene(dx, dt, ppe_precond, **config)
     n = int(sc.state.xi.size)
     timings, events, res = [], [], dict(particles=n)
-    steps = 0
     try:
         final = jaxsph.run(sc, t_end, None, chunk=25, output_interval=t_end, progress=False,
                            timings=timings, events=events)
