@@ -63,6 +63,8 @@ DRIVER = textwrap.dedent('''
             for pa in particles:
                 pa.h[:] = self.h
                 pa.m[:] = self.dx ** 2 * 1000.0
+            fluid = [pa for pa in particles if pa.name == "fluid"][0]
+            print("WALL", fluid.x.min() - 0.5 * self.dx)  # the upstream wall's face: half a spacing
             return particles
 
     if __name__ == "__main__":
@@ -70,6 +72,8 @@ DRIVER = textwrap.dedent('''
         app.run()
         print("PARTICLES", sum(pa.get_number_of_particles() for pa in app.particles))
         print("ITERATIONS", app.solver.count)
+        print("TIME", app.solver.t)
+        print("FRONT", [pa for pa in app.particles if pa.name == "fluid"][0].x.max())
 ''')
 
 
@@ -103,8 +107,9 @@ def run_pysph(py: Path, scheme: str, dx: float, tf: float, work: Path, cpus: int
     wall = time.perf_counter() - t0
     if r.returncode != 0:
         raise RuntimeError(f"PySPH {scheme} failed: {r.stderr[-2000:]}")
-    grab = lambda key: int(re.search(rf"^{key} (\d+)", r.stdout, re.M).group(1))
-    return dict(wall_s=wall, particles=grab("PARTICLES"), steps=grab("ITERATIONS"), tf=tf, threads=threads)
+    grab = lambda key, kind=int: kind(re.search(rf"^{key} (\S+)", r.stdout, re.M).group(1))
+    return dict(wall_s=wall, particles=grab("PARTICLES"), steps=grab("ITERATIONS"), tf=tf, threads=threads,
+                **front(grab("FRONT", float) - grab("WALL", float), grab("TIME", float)))
 
 
 def pysph_cost(py: Path, scheme: str, dx: float, t: tuple[float, float], work: Path, cpus: int | None = None,
@@ -138,22 +143,26 @@ def scene(dx: float, dt: float, ppe_precond: str, **config):
     return Scene("pysph_dam_break", config, params, initial_state(xi, zeta, kind, config.dtype), {"dx": dx}, "SI", 1.0, 0.1)
 
 
-def front(state) -> dict:
-    """The surge front of a state: the furthest fluid particle from the upstream wall, as Z / a, at
-    T = t sqrt(2 g / a) (a = the column's width), against Martin & Moyce's Z / a at that T (their
-    n^2 = 2 column, as this one: ``scenes.surge_front_data``; None outside their records)."""
+def front(z: float, t: float) -> dict:
+    """The surge front Z [m] (the furthest fluid particle's distance from the upstream wall's face)
+    at time t [s], as Z / a at T = t sqrt(2 g / a) (a = the column's width), against Martin & Moyce's
+    Z / a at that T (their n^2 = 2 column, as this one: ``scenes.surge_front_data``; None outside
+    their records). Plain numbers only: PySPH's environment calls it too, through ``run_pysph``."""
     import numpy as np
 
-    from jaxsph import scenes
-
-    fluid = np.asarray(state.kind) == 0
-    z = float(np.asarray(state.xi)[fluid].max()) / W_COLUMN  # flat bed: xi = x
-    big_t = float(state.t) * math.sqrt(2.0 * G / W_COLUMN)
-    mm = scenes.surge_front_data()["Martin & Moyce 1952, a = 2.25 in"]
+    big_t = t * math.sqrt(2.0 * G / W_COLUMN)
+    mm = _martin_moyce()
     inside = mm["T"].min() <= big_t <= mm["T"].max()
     z_mm = float(np.interp(big_t, mm["T"], mm["Z"])) if inside else None
-    return dict(t_reached=float(state.t), front_T=big_t, front_Z_over_a=z, front_Z_martin_moyce=z_mm,
-                front_error=z / z_mm - 1 if z_mm else None)
+    z_a = z / W_COLUMN
+    return dict(t_reached=t, front_T=big_t, front_Z_over_a=z_a, front_Z_martin_moyce=z_mm,
+                front_error=z_a / z_mm - 1 if z_mm else None)
+
+
+def _martin_moyce() -> dict:
+    from jaxsph import scenes
+
+    return scenes.surge_front_data()["Martin & Moyce 1952, a = 2.25 in"]
 
 
 def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, **config) -> dict:
@@ -180,7 +189,8 @@ def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, **config) -
         res["diagnosis"] = str(e)
         final = e.state
     steps = int(final.step)
-    res.update(front(final))
+    fluid = np.asarray(final.kind) == 0
+    res.update(front(float(np.asarray(final.xi)[fluid].max()), float(final.t)))  # flat bed: xi = x; wall face at 0
     overflowed = {e["call"] for e in events}
     bad = {0, len(timings) - 1} | overflowed | {c + 1 for c in overflowed}  # compiling, cut short or short
     steady = [t for i, t in enumerate(timings) if i not in bad]
