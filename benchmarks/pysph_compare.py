@@ -27,10 +27,13 @@ every call after the first. The time per simulated second takes the run's mean s
 reached over its steps). ``--dt-bounds`` runs jaxsph with other bounds (multiples of sisph's step),
 ``--pysph-timestep`` sets sisph's step: its default, 1e-3 s, blows up between 0.4 and 0.45 s at
 dx = 0.01 (benchmarks/README.md), the 2.6e-4 s the example prints runs through.
-Reports us per particle-step and wall seconds per simulated second for each, and the ratios.
+Reports us per particle-step and wall seconds per simulated second for each, the ratios, and each
+run's surge front at its end time (PySPH's from its fluid particles, jaxsph's from the final state)
+against Martin & Moyce's (``front``).
 With --split STEPS also where a jaxsph step's time goes (``common.step_split``: neighbor update,
 operator set-up, the first PPE solve, the rest) at step 2 x STEPS of the run from rest.
-Writes results/pysph_compare.json.
+Writes results/pysph_compare*.json and, where a run's front falls inside Martin & Moyce's records
+(T = t sqrt(2 g / a) from 0.83), its PNG: cost per simulated second against the front (``chart``).
 """
 from __future__ import annotations
 
@@ -278,7 +281,39 @@ def main():
     tols = "".join(fmt.format(v) for _, field, _, fmt, _ in SWEEPS for v in getattr(args, field) if v is not None)
     tols += "".join(f"_bound{b:g}" for b in args.dt_bounds if b != 1.0)
     tols += "" if args.pysph_timestep is None else f"_sisph{args.pysph_timestep:g}"
-    print(write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else "") + tols, out, args.results))
+    path = write("pysph_compare" + ("_jaxsph_only" if args.skip_pysph else "") + tols, out, args.results)
+    if chart(out, path.with_suffix(".png")):
+        print(path.with_suffix(".png"))
+    print(path)
+
+
+def chart(out: dict, png: Path) -> bool:
+    """Cost against accuracy: wall seconds per simulated second (x, log) against the surge front's
+    distance from Martin & Moyce's at the last end time (y), a point per run, both codes. False
+    (nothing drawn) where no run's front falls inside their records."""
+    points = [(f"PySPH {s}", r["wall_s_per_simulated_s"], r["runs"][-1].get("front_error"))
+              for s, r in out["pysph"].items()]
+    points += [(f"jaxsph {k}", r.get("wall_s_per_simulated_s"), r.get("front_error")) for k, r in out["jaxsph"].items()]
+    points = [(n, x, y) for n, x, y in points if x is not None and y is not None]
+    if not points:
+        return False
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for name, x, y in points:
+        ax.plot(x, 100 * y, "s" if name.startswith("PySPH") else "o", ms=7, label=name)
+    ax.set_xscale("log")
+    ax.set_xlabel("wall seconds per simulated second (this machine)")
+    ax.set_ylabel("surge front Z / a against Martin & Moyce [%]")
+    ax.set_title(f"PySPH's 2D dam break, dx = {out['dx']:g} m: cost against the front")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    return True
 
 
 if __name__ == "__main__":

@@ -419,3 +419,23 @@ def test_robustness_benchmark_smoke(tmp_path):
     (f,) = json.loads((tmp_path / "rb.json").read_text())["tags"]["f"]["runs"]
     assert f["diagnosis"] == "ok" and f["steps"] == 10 and 0.05 <= f["t_reached"] < 0.056  # dt = 0.0055 s
     assert (tmp_path / "rb.png").stat().st_size > 0
+
+
+def test_pysph_compare_front_and_chart(tmp_path, monkeypatch):
+    """benchmarks/pysph_compare.py's surge front against Martin & Moyce (inside their records: the
+    relative error of Z / a; before their first T: None) and its chart of both codes' runs, drawn
+    only where a front has an error."""
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    import pysph_compare as pc
+
+    inside = pc.front(2.9, 0.5)  # T = 2.21: Martin & Moyce's Z / a is 2.57
+    assert abs(inside["front_T"] - 0.5 * (2 * 9.81) ** 0.5) < 1e-12
+    assert 2.5 < inside["front_Z_martin_moyce"] < 2.65
+    assert abs(inside["front_error"] - (2.9 / inside["front_Z_martin_moyce"] - 1)) < 1e-12
+    assert pc.front(1.05, 0.05)["front_error"] is None
+    run = lambda err: dict(wall_s_per_simulated_s=300.0, front_error=err)
+    out = dict(dx=0.01, pysph={"sisph": dict(wall_s_per_simulated_s=800.0, runs=[run(0.19), run(0.15)])},
+               jaxsph={"multigrid": run(0.14), "short": run(None)})
+    assert pc.chart(out, tmp_path / "c.png") and (tmp_path / "c.png").stat().st_size > 0
+    assert not pc.chart(dict(out, pysph={}, jaxsph={"short": run(None)}), tmp_path / "none.png")
+    assert not (tmp_path / "none.png").exists()
