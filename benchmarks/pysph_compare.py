@@ -216,7 +216,8 @@ SWEEPS = (("--ppe-tols", "ppe_tol", float, "_tol{:g}", None),
           ("--support-slots", "support_slots", int, "_slots{:g}", None),
           ("--ppe-precisions", "ppe_precision", str, "_{}", ("float64", "refined")),
           ("--neighbor-rooms", "neighbor_room", float, "_room{:g}", None),
-          ("--skins", "skin", float, "_skin{:g}", None))
+          ("--skins", "skin", float, "_skin{:g}", None),
+          ("--courants", "courant", float, "_courant{:g}", None))
 
 
 def main():
