@@ -102,6 +102,21 @@ def test_cadam_scene_coarse_run(tmp_path, report):
     assert rms["R1"] < 0.1 and rms["R2"] < 0.1
 
 
+def test_fast_dambreak_preset_reaches_the_step_and_the_solve():
+    """jaxsph.FAST_DAMBREAK (its costs are measured in benchmarks/README.md, not here): the Courant
+    number and the PPE tolerance reach the scene's Config, the acceptance threshold follows the
+    looser tolerance (a 1e-4 solve is not refused against ppe_accept 1e-6), and nothing else moves."""
+    from jaxsph import solver
+
+    base = scenes.cadam_bump(d0=0.3, adaptive_dt=True, dt=0.044)
+    fast = scenes.cadam_bump(d0=0.3, adaptive_dt=True, dt=0.044, **jaxsph.FAST_DAMBREAK)
+    assert (fast.config.courant, fast.config.ppe_tol) == (0.3, 1e-4) != (base.config.courant, base.config.ppe_tol)
+    assert solver.accept_threshold(fast.config, fast.config.ppe_tol) == 1e-4
+    assert solver.accept_threshold(base.config, base.config.ppe_tol) == base.config.ppe_accept
+    moved = {f for f in base.config.__dataclass_fields__ if getattr(base.config, f) != getattr(fast.config, f)}
+    assert moved == set(jaxsph.FAST_DAMBREAK) and fast.params == base.params
+
+
 def test_cadam_data_and_gauge_metrics():
     data = scenes.cadam_data()
     assert list(data) == ["G4", "G10", "G13", "G20"]
