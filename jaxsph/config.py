@@ -82,7 +82,9 @@ LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1)
 # "sisph at its largest step", "The Courant number on CADAM"). Not the defaults, which the
 # validation ran with, and not for gradients, whose transposed solves run to ppe_tol too.
 # The step's bound (the scene's dt) must lie above the Courant limit for the preset to act, e.g.
-# scenes.cadam_bump(d0=0.15, adaptive_dt=True, dt=0.022, **FAST_DAMBREAK) (8x its fixed step).
+# scenes.cadam_bump(d0=0.15, adaptive_dt=True, dt=0.022, **FAST_DAMBREAK) (8x its fixed step, as
+# measured: 8-9.5x). The dam-break scenes' alpha defaults to 50 dt, so a larger bound also
+# strengthens the PPE's relaxation term unless alpha is given.
 FAST_DAMBREAK = dict(courant=0.3, ppe_tol=1e-4)
 
 
