@@ -150,22 +150,19 @@ def front(z: float, t: float) -> dict:
     """The surge front Z [m] (the furthest fluid particle's distance from the upstream wall's face)
     at time t [s], as Z / a at T = t sqrt(2 g / a) (a = the column's width), against Martin & Moyce's
     Z / a at that T (their n^2 = 2 column, as this one: ``scenes.surge_front_data``; None outside
-    their records). Plain numbers only: PySPH's environment calls it too, through ``run_pysph``."""
+    their records). Plain numbers in: ``run_pysph`` passes those PySPH printed, ``run_jaxsph`` the
+    final state's."""
     import numpy as np
 
+    from jaxsph import scenes
+
     big_t = t * math.sqrt(2.0 * G / W_COLUMN)
-    mm = _martin_moyce()
+    mm = scenes.surge_front_data()["Martin & Moyce 1952, a = 2.25 in"]
     inside = mm["T"].min() <= big_t <= mm["T"].max()
     z_mm = float(np.interp(big_t, mm["T"], mm["Z"])) if inside else None
     z_a = z / W_COLUMN
     return dict(t_reached=t, front_T=big_t, front_Z_over_a=z_a, front_Z_martin_moyce=z_mm,
                 front_error=z_a / z_mm - 1 if z_mm else None)
-
-
-def _martin_moyce() -> dict:
-    from jaxsph import scenes
-
-    return scenes.surge_front_data()["Martin & Moyce 1952, a = 2.25 in"]
 
 
 def run_jaxsph(dx: float, dt: float, t_end: float, ppe_precond: str, **config) -> dict:

@@ -81,8 +81,8 @@ LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1)
 # at the defaults' records in 0.84x the time; Courant 0.4 loses two of four. On the paper's flume
 # (d0 = 2.22 cm, the bound 8x its fixed step) it runs 45 s 20x faster but moves the gauge records by
 # 0.07-0.16 H0, as much as halving the resolution does (benchmarks/README.md "sisph at its largest
-# step", "The Courant number on CADAM"). Not the defaults, which the
-# validation ran with, and not for gradients, whose transposed solves run to ppe_tol too.
+# step", "The Courant number on CADAM"). Not the defaults, which the validation ran with, and not
+# for gradients, whose transposed solves run to ppe_tol too.
 # The step's bound (the scene's dt) must lie above the Courant limit for the preset to act, e.g.
 # scenes.cadam_bump(d0=0.15, adaptive_dt=True, dt=0.022, **FAST_DAMBREAK) (8x its fixed step, as
 # measured: 8-9.5x). The dam-break scenes' alpha defaults to 50 dt, so a larger bound also
