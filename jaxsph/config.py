@@ -79,9 +79,10 @@ LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1)
 # break over 0.25-0.5 s: 0.53x sisph's time per simulated second at its largest stable step, the
 # surge front within a point of sisph's; on CADAM (d0 = 0.15 m, 40 s) four of four ensemble runs
 # at the defaults' records in 0.84x the time; Courant 0.4 loses two of four. On the paper's flume
-# (d0 = 2.22 cm, the bound 8x its fixed step) it runs 45 s 20x faster but moves the gauge records by
-# 0.07-0.16 H0, as much as halving the resolution does (benchmarks/README.md "sisph at its largest
-# step", "The Courant number on CADAM"). Not the defaults, which the validation ran with, and not
+# (d0 = 2.22 cm, the bound 8x its fixed step) it runs 45 s 20x faster, its gauge records 0.07-0.16
+# H0 from the fixed-step run's, as much as halving the resolution moves them; the defaults at the
+# same bound move them as much: the longer step does, with its smaller shifting dose per unit time
+# (benchmarks/README.md "sisph at its largest step", "The Courant number on CADAM"). Not the defaults, which the validation ran with, and not
 # for gradients, whose transposed solves run to ppe_tol too.
 # The step's bound (the scene's dt) must lie above the Courant limit for the preset to act, e.g.
 # scenes.cadam_bump(d0=0.15, adaptive_dt=True, dt=0.022, **FAST_DAMBREAK) (8x its fixed step, as
