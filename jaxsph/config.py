@@ -78,7 +78,7 @@ LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1)
 # 0.2, and the PPE solved to 1e-4 instead of 1e-8 (PySPH's sisph solves to 5e-2). On PySPH's dam
 # break over 0.25-0.5 s: 0.53x sisph's time per simulated second at its largest stable step, the
 # surge front within a point of sisph's; on CADAM (d0 = 0.15 m, 40 s) four of four ensemble runs
-# at the defaults' records in 0.84x the time; Courant 0.4 loses two of four. On the paper's flume
+# at the defaults' records in 0.84x the time (at 0.075 m one run in 0.56x); Courant 0.4 loses two of four. On the paper's flume
 # (d0 = 2.22 cm, the bound 8x its fixed step) it runs 45 s 20x faster, its gauge records 0.07-0.16
 # H0 from the fixed-step run's, as much as halving the resolution moves them; the defaults at the
 # same bound move them as much: the longer step does, with its smaller shifting dose per unit time
