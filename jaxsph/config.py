@@ -75,19 +75,21 @@ STILL_WATER = dict(relaxation_target="initial", wall_vstar="gravity", free_surfa
 LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1)
 
 # A faster forward dam break with the adaptive step (Config.adaptive_dt): Courant 0.3 instead of
-# 0.2, and the PPE solved to 1e-4 instead of 1e-8 (PySPH's sisph solves to 5e-2). On PySPH's dam
-# break over 0.25-0.5 s: 0.53x sisph's time per simulated second at its largest stable step, the
-# surge front within a point of sisph's; on CADAM (d0 = 0.15 m, 40 s) four of four ensemble runs
-# at the defaults' records in 0.84x the time (at 0.075 m one run in 0.56x); Courant 0.4 loses two of four. On the paper's flume
-# (d0 = 2.22 cm, the bound 8x its fixed step) it runs 45 s 20x faster, its gauge records 0.07-0.16
-# H0 from the fixed-step run's, as much as halving the resolution moves them; the defaults at the
-# same bound move them as much: the longer step does, with its smaller shifting dose per unit time
-# (benchmarks/README.md "sisph at its largest step", "The Courant number on CADAM"). Not the defaults, which the validation ran with, and not
-# for gradients, whose transposed solves run to ppe_tol too.
-# The step's bound (the scene's dt) must lie above the Courant limit for the preset to act, e.g.
-# scenes.cadam_bump(d0=0.15, adaptive_dt=True, dt=0.022, **FAST_DAMBREAK) (8x its fixed step, as
-# measured: 8-9.5x). The dam-break scenes' alpha defaults to 50 dt, so a larger bound also
-# strengthens the PPE's relaxation term unless alpha is given.
+# 0.2, and the PPE solved to 1e-4 instead of 1e-8 (PySPH's sisph solves to 5e-2). Measured
+# (benchmarks/README.md "sisph at its largest step", "The Courant number on CADAM"):
+# - PySPH's dam break over 0.25-0.5 s: 0.53x sisph's time per simulated second at its largest
+#   stable step, the surge front within a point of sisph's;
+# - CADAM, 40 s: at d0 = 0.15 m four of four ensemble runs at the defaults' records in 0.84x the
+#   time, at 0.075 m one run in 0.56x; Courant 0.4 loses two of four;
+# - the paper's flume (d0 = 2.22 cm, the bound 8x its fixed step): 45 s 20x faster, its gauge
+#   records 0.07-0.16 H0 from the fixed-step run's (as much as halving the resolution moves them);
+#   the defaults at the same bound move them as much: the longer step does, with its smaller
+#   shifting dose per unit time.
+# Not the defaults, which the validation ran with, and not for gradients, whose transposed solves
+# run to ppe_tol too. The step's bound (the scene's dt) must lie above the Courant limit for the
+# preset to act, e.g. scenes.cadam_bump(d0=0.15, adaptive_dt=True, dt=0.022, **FAST_DAMBREAK)
+# (8x its fixed step, as measured: 8-9.5x). The dam-break scenes' alpha defaults to 50 dt, so a
+# larger bound also strengthens the PPE's relaxation term unless alpha is given.
 FAST_DAMBREAK = dict(courant=0.3, ppe_tol=1e-4)
 
 
