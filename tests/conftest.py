@@ -32,3 +32,52 @@ def pytest_terminal_summary(terminalreporter):
         terminalreporter.section("reported figures (measured, not asserted)")
         for line in lines:
             terminalreporter.write_line(line)
+
+
+BENCHMARKS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "benchmarks")
+
+
+def run_benchmark(script, *args):
+    """Runs ``benchmarks/<script>`` with ``args`` inside this test process, as ``python script
+    args`` would, and returns a ``subprocess.CompletedProcess`` (returncode, stdout, stderr with
+    the traceback of a failure).
+
+    In-process, a smoke run skips the interpreter's start and jax's import (~3 s each) and shares
+    the programs this worker has already traced. Only for scripts that leave jaxsph as they found
+    it: those that swap jaxsph's functions or clear jax's caches (materialize.py and the probes
+    built on it, mg_compaction.py), set XLA options or pin cores (xla_flags.py, cores.py) or time
+    fresh processes (neighbor_allocation.py) run as subprocesses.
+    """
+    import contextlib
+    import io
+    import runpy
+    import subprocess
+    import sys
+    import traceback
+
+    path = os.path.join(BENCHMARKS, script)
+    argv = [path, *map(str, args)]
+    out, err, code = io.StringIO(), io.StringIO(), 0
+    saved_argv, saved_path = sys.argv, list(sys.path)
+    sys.argv = argv
+    sys.path.insert(0, BENCHMARKS)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                runpy.run_path(path, run_name="__main__")
+            except SystemExit as e:  # argparse errors, sys.exit(main()), raise SystemExit("why")
+                if isinstance(e.code, str):
+                    print(e.code, file=sys.stderr)
+                code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+            except Exception:
+                traceback.print_exc()
+                code = 1
+    finally:
+        sys.argv, sys.path[:] = saved_argv, saved_path
+    return subprocess.CompletedProcess(argv, code, out.getvalue(), err.getvalue())
+
+
+@pytest.fixture
+def bench():
+    """``run_benchmark``: a benchmark script run in this process."""
+    return run_benchmark

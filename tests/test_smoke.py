@@ -27,9 +27,8 @@ def test_demo_runs(capsys, tmp_path):
     assert (tmp_path / "demo_pressure.png").exists() and (tmp_path / "demo_2nd-1st.h5").exists()
 
 
-def test_operator_benchmark_smoke(tmp_path):
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "operators.py"), "--sizes", "900",
-                        "--repeats", "1", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+def test_operator_benchmark_smoke(tmp_path, bench):
+    r = bench("operators.py", "--sizes", "900", "--repeats", "1", "--out", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     data = json.loads((tmp_path / "operators.json").read_text())
     assert {row["dtype"] for row in data["rows"]} == {"float32", "float64"}
@@ -55,41 +54,42 @@ def test_long_option_sets_get_short_file_names():
         "_shiftingTrue_surface_coneTrue_wall_vstargravity"
 
 
-def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
-    run = lambda *a: subprocess.run([sys.executable, *map(str, a)], capture_output=True, text=True, timeout=600)
-    r = run(ROOT / "benchmarks" / "hydrostatic.py", "sweep", "--d0", "2.5", "--t-end", "0.005", "--rsin", "6",
+def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path, bench):
+    run = bench
+    r = run("hydrostatic.py", "sweep", "--d0", "2.5", "--t-end", "0.005", "--rsin", "6",
             "--schemes", "2nd-1st", "--work", tmp_path / "runs", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     rows = json.loads((tmp_path / "hydrostatic_sweep_d2.5_t0.005.json").read_text())["rows"]
     assert rows[0]["steps"] == 10 and rows[0]["stable"]
     assert (tmp_path / "hydrostatic_sweep_d2.5_t0.005_stability.png").exists()
     long_step = "2nd-1st R=6 STILL_WATER + LONG_STEP, adaptive dt (no cap)"
-    r = run(ROOT / "benchmarks" / "hydrostatic.py", "perf", "--d0", "2.5", "--steps", "2", "--variants",
+    r = run("hydrostatic.py", "perf", "--d0", "2.5", "--steps", "2", "--variants",
             long_step, "--tag", "smoke", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     (row,) = json.loads((tmp_path / "hydrostatic_perf_d2.5_smoke.json").read_text())["rows"]
     assert row["variant"] == long_step and row["ms_per_step"] > 0 and row["split_ms"]["ppe"] > 0
     assert row["reproject_iterations_mean"] > 0 and row["dt_mean"] > 0.01
-    r = run(ROOT / "benchmarks" / "ppe.py", "--d0", "2.5", "--warmup", "2", "--methods", "bicgstab",
+    r = run("ppe.py", "--d0", "2.5", "--warmup", "2", "--methods", "bicgstab",
             "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     ppe = json.loads((tmp_path / "ppe_d2.5_R6.json").read_text())["rows"]
     assert all(m["residual"] < 1e-6 for row in ppe for m in row["methods"])
     assert {m["precond"] for row in ppe for m in row["methods"]} == {"jacobi", "multigrid"}
-    r = run(ROOT / "benchmarks" / "precond_cost.py", "--small", "--steps", "5", "--repeats", "1", "--results", tmp_path)
+    r = run("precond_cost.py", "--small", "--steps", "5", "--repeats", "1", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     row = json.loads((tmp_path / "precond_cost_small.json").read_text())["rows"][0]
     assert row["multigrid"]["ppe_iterations_mean"] < row["jacobi"]["ppe_iterations_mean"] and row["speedup"] > 0
-    r = run(ROOT / "benchmarks" / "mg_compaction.py", "--small", "--steps", "2", "--rounds", "1", "--results", tmp_path)
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "mg_compaction.py"), "--small", "--steps", "2",
+                        "--rounds", "1", "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)  # swaps mg.capacities
     assert r.returncode == 0, r.stderr[-2000:]
     (row,) = json.loads((tmp_path / "mg_compaction_small.json").read_text())["rows"]
     assert row["step_ratio"] > 0 and abs(row["ppe_iterations"]["compact"] - row["ppe_iterations"]["whole"]) <= 2
-    r = run(ROOT / "benchmarks" / "support_slots.py", "--small", "--steps", "2", "--rounds", "1", "--results", tmp_path)
+    r = run("support_slots.py", "--small", "--steps", "2", "--rounds", "1", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     (row,) = json.loads((tmp_path / "support_slots_small.json").read_text())["rows"]
     grown = row["variants"]["grown 1.5x, compacted"]
     assert grown["status"] == 0 and grown["pair_slots"] < grown["list_slots"] and grown["p_difference"] < 1e-6
-    r = run(ROOT / "benchmarks" / "mg_capacity.py", "--small", "--rounds", "1", "--steps", "2", "--results", tmp_path)
+    r = run("mg_capacity.py", "--small", "--rounds", "1", "--steps", "2", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     (row,) = json.loads((tmp_path / "mg_capacity_small.json").read_text())["rows"]
     tight = row["variants"]["occupied x 1.25"]
@@ -97,7 +97,7 @@ def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
     assert tight["iterations"] == row["variants"]["code"]["iterations"] and row["occupied"][0] > 0
     assert row["occupied"][0] <= row["sized"][0] < row["variants"]["code"]["capacities"][0]  # the driver's sizing
     assert row["step"]["sized"]["status"] == 0 and row["step_ratio"] > 0
-    r = run(ROOT / "benchmarks" / "pysph_compare.py", "--skip-pysph", "--dx", "0.1", "--t", "0.025", "0.05",
+    r = run("pysph_compare.py", "--skip-pysph", "--dx", "0.1", "--t", "0.025", "0.05",
             "--preconds", "jacobi", "--split", "2", "--results", tmp_path)  # the jaxsph half (PySPH takes minutes to build)
     assert r.returncode == 0, r.stderr[-2000:]
     out = json.loads((tmp_path / "pysph_compare_jaxsph_only.json").read_text())
@@ -105,7 +105,7 @@ def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
     assert j["diagnosis"] == "ok" and j["chunks"] >= 1 and j["steps"] >= 1
     assert j["front_Z_over_a"] > 0.9 and j["t_reached"] > 0.04 and j["front_Z_martin_moyce"] is None  # T < their first
     assert out["jaxsph_split"]["jacobi"]["split_ms"]["ppe"] > 0
-    r = run(ROOT / "benchmarks" / "surface_study.py", "--rsin", "6", "--d0", "2.5", "--t-end", "0.005", "--bed", "cos",
+    r = run("surface_study.py", "--rsin", "6", "--d0", "2.5", "--t-end", "0.005", "--bed", "cos",
             "--variant", "flagged", '{"free_surface_width": 0.0}', "--work", tmp_path / "runs", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     case = json.loads((tmp_path / "surface_study" / "cos_R6_d2.5_t0.005_flagged.json").read_text())
@@ -113,16 +113,14 @@ def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path):
     assert "cos_R6_d2.5_t0.005_flagged" in json.loads((tmp_path / "surface_study.json").read_text())["table"]
 
 
-def test_dambreak_front_benchmark_smoke(tmp_path):
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "dambreak_front.py"), "--d0", "2", "--t-end", "0.1",
-                        "--work", str(tmp_path), "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+def test_dambreak_front_benchmark_smoke(tmp_path, bench):
+    r = bench("dambreak_front.py", "--d0", "2", "--t-end", "0.1", "--work", tmp_path, "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     res = json.loads((tmp_path / "dambreak_front_d2_t0.1.json").read_text())
     assert len(res["fronts"]) == 3 and res["fronts"][-1]["leading"] > 239.0
     assert len(res["runs"]) == 1 and res["g1_ritter_volume"] > res["g1_ritter"] > 0
     assert res["fronts"][-1]["coherent"] <= res["fronts"][-1]["leading"]
-    run = lambda *a: subprocess.run([sys.executable, str(ROOT / "benchmarks" / "sill_flume.py"), *map(str, a)],
-                                    capture_output=True, text=True, timeout=600)
+    run = lambda *a: bench("sill_flume.py", *a)
     r = run("run", "--d0", "2.22", "--t-end", "0.05", "--work", tmp_path / "sill")
     assert r.returncode == 0, r.stderr[-2000:]
     r = run("report", "--work", tmp_path / "sill", "--results", tmp_path)
@@ -133,10 +131,8 @@ def test_dambreak_front_benchmark_smoke(tmp_path):
     assert abs(m["volume_drift"]) < 5e-3 and (tmp_path / "sill_flume_levels.png").exists()
 
 
-def test_surge_front_benchmark_smoke(tmp_path):
-    run = lambda: subprocess.run([sys.executable, str(ROOT / "benchmarks" / "surge_front.py"), "--small", "--work",
-                                  str(tmp_path / "w"), "--results", str(tmp_path)], capture_output=True, text=True,
-                                 timeout=600)
+def test_surge_front_benchmark_smoke(tmp_path, bench):
+    run = lambda: bench("surge_front.py", "--small", "--work", tmp_path / "w", "--results", tmp_path)
     r = run()
     assert r.returncode == 0, r.stderr[-2000:]
     res = json.loads((tmp_path / "surge_front.json").read_text())
@@ -147,9 +143,8 @@ def test_surge_front_benchmark_smoke(tmp_path):
     assert r.returncode == 0 and json.loads((tmp_path / "surge_front.json").read_text())["points"] == res["points"]
 
 
-def test_speed_accuracy_benchmark_smoke(tmp_path):
-    run = lambda *a: subprocess.run([sys.executable, str(ROOT / "benchmarks" / "speed_accuracy.py"), *map(str, a)],
-                                    capture_output=True, text=True, timeout=600)
+def test_speed_accuracy_benchmark_smoke(tmp_path, bench):
+    run = lambda *a: bench("speed_accuracy.py", *a)
     r = run("run", "--case", "hydrostatic", "--d0", "2.5", "--t-end", "0.005", "--schemes", "2nd-1st",
             "--dt-modes", "adaptive", "--formulations", "default", "still_water", "--work", tmp_path / "runs",
             "--results", tmp_path)
@@ -168,11 +163,22 @@ def test_speed_accuracy_benchmark_smoke(tmp_path):
     expected = {f for f, p, q in (("default", a, b), ("still_water", b, a)) if not beats(q, p)}
     assert {row[3] for row in summary["hydrostatic"]["front"]} == expected
     assert (tmp_path / "speed_accuracy_hydrostatic.png").exists()
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import speed_accuracy as sa  # the FAST_DAMBREAK points: the preset's options, the bound 8x the fixed step
+
+    import jaxsph
+    from jaxsph import scenes
+
+    fixed = scenes.cadam_bump(d0=0.3).params.dt
+    fast = sa.extra_for("cadam", "adaptive", 0.3, 4.0, "2nd-1st", "fast_dambreak")
+    assert fast == {**jaxsph.FAST_DAMBREAK, "adaptive_dt": True, "dt": sa.FAST_FACTOR * fixed} and sa.FAST_FACTOR == 8
+    assert sa.extra_for("cadam", "adaptive", 0.3, 4.0, "0th-0th")["dt"] == 4.0 * fixed
+    with pytest.raises(ValueError, match="formulation must be one of .*got 'fast'"):
+        sa.formulation_options("fast", "2nd-1st")
 
 
-def test_tangent_growth_benchmark_smoke(tmp_path):
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "tangent_growth.py"), "--small",
-                        "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+def test_tangent_growth_benchmark_smoke(tmp_path, bench):
+    r = bench("tangent_growth.py", "--small", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     rows = json.loads((tmp_path / "tangent_growth_small.json").read_text())["rows"]
     assert [row["variant"] for row in rows] == ["default"]
@@ -223,11 +229,10 @@ def test_shallow_water_reference_is_well_balanced_and_arrives_with_ritter(tmp_pa
     assert {r["manning"] for r in runs} == {0.0, 0.0125}
 
 
-def test_neighbor_rebuild_benchmark_smoke(tmp_path):
+def test_neighbor_rebuild_benchmark_smoke(tmp_path, bench):
     """benchmarks/neighbor_rebuild.py at tiny size: the packed and jax-md rebuilds give the same
     list and the same steps (pressure bitwise equal), and the script writes its JSON."""
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "neighbor_rebuild.py"), "--small", "--steps", "5",
-                        "--rounds", "1", "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    r = bench("neighbor_rebuild.py", "--small", "--steps", "5", "--rounds", "1", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     row = json.loads((tmp_path / "neighbor_rebuild_small.json").read_text())["rows"][0]
     assert row["same_list"] and row["p_difference"] == 0.0
@@ -245,12 +250,11 @@ def test_neighbor_allocation_benchmark_smoke(tmp_path):
     assert all(o["first_s"] > 0 and o["again_s"] > 0 and o["error"] == 0 for v in row["runs"].values() for o in v)
 
 
-def test_ppe_precision_benchmark_smoke(tmp_path):
+def test_ppe_precision_benchmark_smoke(tmp_path, bench):
     """benchmarks/ppe_precision.py at tiny size: float64 and refined solves of the same captured
     system reach the tolerance (float64 true residual) without the fallback, and a chunk with
     each stays within the tolerance's reach of the other."""
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "ppe_precision.py"), "--small", "--steps", "3",
-                        "--rounds", "1", "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    r = bench("ppe_precision.py", "--small", "--steps", "3", "--rounds", "1", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     (row,) = json.loads((tmp_path / "ppe_precision_small.json").read_text())["rows"]
     for o in row["precisions"].values():
@@ -314,11 +318,10 @@ def test_materialize_benchmark_smoke(tmp_path):
     assert row["step_ratio_best"] > 0 and on["rebuild_ms_best"] > 0
 
 
-def test_profile_step_benchmark_smoke(tmp_path):
+def test_profile_step_benchmark_smoke(tmp_path, bench):
     """benchmarks/profile_step.py at tiny size: a profiled chunk whose operations are attributed to
     the step's phases (the PPE solve and the neighbor update among them) and to source lines."""
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "profile_step.py"), "--small", "--steps", "3",
-                        "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    r = bench("profile_step.py", "--small", "--steps", "3", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     row = json.loads((tmp_path / "profile_step_dambreak_small.json").read_text())
     assert row["status"] == 0 and row["ms_per_step"] > 0 and row["attributed_ms_per_step"] > 0
@@ -347,11 +350,10 @@ def test_pack_bits_benchmark_smoke(tmp_path):
     _checked_variants(tmp_path, "pack_bits", "bits", "ranks", 1e-12)
 
 
-def test_neighbor_room_benchmark_smoke(tmp_path):
+def test_neighbor_room_benchmark_smoke(tmp_path, bench):
     """benchmarks/neighbor_room.py at tiny size: each room's list allocated and its chunk taken,
     the larger room a longer list with the same support slots and the same pressures to rounding."""
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "neighbor_room.py"), "--small", "--rounds", "1",
-                        "--results", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    r = bench("neighbor_room.py", "--small", "--rounds", "1", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     (row,) = json.loads((tmp_path / "neighbor_room_small.json").read_text())["scenes"].values()
     small, large = row["rooms"]["1.25"], row["rooms"]["1.5"]
@@ -395,19 +397,18 @@ def test_cores_benchmark_smoke(tmp_path):
         pinned(0)
 
 
-def test_robustness_benchmark_smoke(tmp_path):
+def test_robustness_benchmark_smoke(tmp_path, bench):
     """benchmarks/robustness.py at tiny size: two members of a coarse CADAM ensemble (d0 = 0.3 m,
     0.3 s) each recorded once (a rerun skips them), a fixed-step member apart, the report
     counting members and failures per ensemble, JSON and PNG."""
-    cmd = [sys.executable, str(ROOT / "benchmarks" / "robustness.py")]
-    common = ["--work", str(tmp_path / "w"), "--results", str(tmp_path), "--name", "rb"]
-    run = cmd + ["run", "--tag", "t", "--d0", "0.3", "--t-end", "0.3", "--factors", "3.9", "4.1"] + common
+    common = ["--work", tmp_path / "w", "--results", tmp_path, "--name", "rb"]
+    run = ["run", "--tag", "t", "--d0", "0.3", "--t-end", "0.3", "--factors", "3.9", "4.1"] + common
     for _ in range(2):
-        r = subprocess.run(run, capture_output=True, text=True, timeout=600)
+        r = bench("robustness.py", *run)
         assert r.returncode == 0, r.stderr[-2000:]
-    fixed = cmd + ["run", "--tag", "f", "--d0", "0.3", "--t-end", "0.05", "--factors", "1.0", "--dt-mode", "fixed"]
-    assert subprocess.run(fixed + common, capture_output=True, text=True, timeout=600).returncode == 0
-    r = subprocess.run(cmd + ["report"] + common, capture_output=True, text=True, timeout=600)
+    fixed = ["run", "--tag", "f", "--d0", "0.3", "--t-end", "0.05", "--factors", "1.0", "--dt-mode", "fixed"]
+    assert bench("robustness.py", *fixed, *common).returncode == 0
+    r = bench("robustness.py", "report", *common)
     assert r.returncode == 0, r.stderr[-2000:]
     t = json.loads((tmp_path / "rb.json").read_text())["tags"]["t"]
     assert t["members"] == 2 and [m["factor"] for m in t["runs"]] == [3.9, 4.1]

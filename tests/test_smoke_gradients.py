@@ -1,42 +1,37 @@
 """Smoke runs of the gradient, inverse, CADAM, long-step and PPE-tolerance benchmarks at tiny
 size, so none can rot (apart from tests/test_smoke.py, so that the two test workers share them)."""
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
 
-
-def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path):
-    run = lambda *a: subprocess.run([sys.executable, *map(str, a)], capture_output=True, text=True, timeout=900)
-    r = run(ROOT / "benchmarks" / "gradients.py", "--steps", "8", "--run-max", "8", "--width", "8", "--d0", "1",
+def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path, bench):
+    run = bench
+    r = run("gradients.py", "--steps", "8", "--run-max", "8", "--width", "8", "--d0", "1",
             "--modes", "sqrt", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     row = json.loads((tmp_path / "gradients.json").read_text())["rows"][0]
     assert row["sqrt"]["memory"]["temp_size_in_bytes"] > 0 and row["sqrt"]["ratio_to_forward"] > 0
-    r = run(ROOT / "benchmarks" / "inverse.py", "sill", "--small", "--d0", "2", "--iterations", "1", "--t-record", "0.3",
+    r = run("inverse.py", "sill", "--small", "--d0", "2", "--iterations", "1", "--t-record", "0.3",
             "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     fit = json.loads((tmp_path / "inverse_sill_small_t0.3.json").read_text())
     assert len(fit["loss"]) == 2 and np.isfinite(fit["loss"]).all()
-    r = run(ROOT / "benchmarks" / "inverse.py", "wave", "--small", "--t-record", "0.04", "--scan-start", "2", "3",
+    r = run("inverse.py", "wave", "--small", "--t-record", "0.04", "--scan-start", "2", "3",
             "--multistart", "2", "--iterations", "2", "--optimizer", "lbfgs", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     ms = json.loads((tmp_path / "inverse_wave_small_t0.04_lbfgs_scanstart2x3_multistart2.json").read_text())
     assert np.asarray(ms["scan"]["loss"]).shape == (2, 3) and min(p["loss"] for p in ms["scan"]["lowest"]) >= 0
     assert ms["multistart"]["iterations_total"] <= 2 and ms["loss"][-1] < ms["loss"][0]
-    r = run(ROOT / "benchmarks" / "inverse_slice.py", "--d0", "2", "--fresh-d0", "2", "--step", "0.5", "--lo", "0",
+    r = run("inverse_slice.py", "--d0", "2", "--fresh-d0", "2", "--step", "0.5", "--lo", "0",
             "--hi", "1", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     curves = json.loads((tmp_path / "inverse_slice_h3.5.json").read_text())["curves"]
     assert [len(c["rows"]) for c in curves] == [2, 2] and all(r["loss"] > 0 for c in curves for r in c["rows"])
     work = tmp_path / "cadam"
-    r = run(ROOT / "benchmarks" / "cadam.py", "run", "--d0", "0.15", "--t-end", "0.1", "--work", work)
+    r = run("cadam.py", "run", "--d0", "0.15", "--t-end", "0.1", "--work", work)
     assert r.returncode == 0, r.stderr[-2000:]
-    r = run(ROOT / "benchmarks" / "cadam.py", "report", "--work", work, "--results", tmp_path)
+    r = run("cadam.py", "report", "--work", work, "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     report = json.loads((tmp_path / "cadam.json").read_text())
     runs = report["runs"]
@@ -46,9 +41,8 @@ def test_gradient_inverse_and_cadam_benchmarks_smoke(tmp_path):
     assert (tmp_path / "cadam_gauges.png").exists()
 
 
-def test_long_step_study_smoke(tmp_path):
-    run = lambda *a: subprocess.run([sys.executable, str(ROOT / "benchmarks" / "long_step.py"), *map(str, a),
-                                     "--work", tmp_path, "--results", tmp_path], capture_output=True, text=True, timeout=600)
+def test_long_step_study_smoke(tmp_path, bench):
+    run = lambda *a: bench("long_step.py", *a, "--work", tmp_path, "--results", tmp_path)
     r = run("variants", '{"reproject": 1}', "--d0", "5", "--t-end", "0.03", "--tag", "smoke")
     assert r.returncode == 0, r.stderr[-2000:]
     (row,) = json.loads((tmp_path / "variants_smoke.json").read_text())["rows"]
@@ -59,12 +53,10 @@ def test_long_step_study_smoke(tmp_path):
     assert row["n_fluid"] == 25 and len(row["leading"]) == 6 and row["leading"][0]["abs"] > 0
 
 
-def test_ppe_tolerance_benchmark_smoke(tmp_path):
+def test_ppe_tolerance_benchmark_smoke(tmp_path, bench):
     """benchmarks/ppe_tolerance.py at its smoke size; a tolerance looser than Config.ppe_accept runs
     (it used to stop every run at its first step: the status compared with ppe_accept alone)."""
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "ppe_tolerance.py"), "--small", "--tols", "1e-8", "1e-4",
-                        "--work", str(tmp_path / "work"), "--results", str(tmp_path)], capture_output=True, text=True,
-                       timeout=900)
+    r = bench("ppe_tolerance.py", "--small", "--tols", "1e-8", "1e-4", "--work", tmp_path / "work", "--results", tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     out = json.loads((tmp_path / "ppe_tolerance_small.json").read_text())
     speed = {row["tol"]: row for row in out["speed"]["rows"]}
