@@ -13,13 +13,16 @@ resolutions, the fixed (paper's) time step and the adaptive one, for two cases:
   python benchmarks/speed_accuracy.py run --case cadam [--d0 0.15 0.1 0.075] [--schemes 2nd-1st]
   python benchmarks/speed_accuracy.py run --case cadam_ritter     # 10 s runs of their own
   python benchmarks/speed_accuracy.py run --case hydrostatic --formulations still_water   # jaxsph.STILL_WATER
+  python benchmarks/speed_accuracy.py run --case cadam --dt-modes adaptive --formulations fast_dambreak
   python benchmarks/speed_accuracy.py chart      # speed_accuracy.json + speed_accuracy_<case>.png
 
 "adaptive" is Config.adaptive_dt (Courant 0.2 on the fastest fluid particle, viscous and force
 limits) with its upper bound ``--adaptive-factor`` (default 4) times the fixed step.
-``--formulations`` picks the Config options each point runs with: "default", or "still_water"
+``--formulations`` picks the Config options each point runs with: "default", "still_water"
 (``jaxsph.STILL_WATER``; for 0th-0th without the hydrostatic split, which its Monaghan gradient
-cannot take). Every point
+cannot take) or "fast_dambreak" (``jaxsph.FAST_DAMBREAK``: Courant 0.3, ppe_tol 1e-4; its
+adaptive points take the bound 8x the fixed step whatever ``--adaptive-factor`` says, so that
+the Courant limit binds). Every point
 is resumable (HDF5 in --work) and writes its JSON under results/speed_accuracy/ as soon as it
 ends, so several processes may share the grid (give them disjoint --d0/--schemes lists). The
 "cadam" points share their work folder with benchmarks/cadam.py, so the fixed-dt ones are the
@@ -49,24 +52,32 @@ CASES = {  # case: (default resolutions, t_end, error label)
 }
 RSIN = 6.0
 COLOURS = {("2nd-1st", "default"): "C0", ("0th-0th", "default"): "C3",
-           ("2nd-1st", "still_water"): "C2", ("0th-0th", "still_water"): "C1"}
+           ("2nd-1st", "still_water"): "C2", ("0th-0th", "still_water"): "C1",
+           ("2nd-1st", "fast_dambreak"): "C4", ("0th-0th", "fast_dambreak"): "C5"}
+FORMULATIONS = ("default", "still_water", "fast_dambreak")
+FAST_FACTOR = 8.0  # FAST_DAMBREAK's adaptive step bound / the fixed step, as in its measured runs
 
 
 def formulation_options(name, scheme) -> dict:
-    """The Config options of a formulation: "default" (none) or "still_water" (jaxsph.STILL_WATER,
-    less the hydrostatic split for 0th-0th)."""
+    """The Config options of a formulation: "default" (none), "still_water" (jaxsph.STILL_WATER,
+    less the hydrostatic split for 0th-0th) or "fast_dambreak" (jaxsph.FAST_DAMBREAK)."""
+    if name not in FORMULATIONS:
+        raise ValueError(f"formulation must be one of {FORMULATIONS}, got {name!r}")
     if name == "default":
         return {}
-    if name != "still_water":
-        raise ValueError(f"formulation must be 'default' or 'still_water', got {name!r}")
+    if name == "fast_dambreak":
+        return dict(jaxsph.FAST_DAMBREAK)
     return {k: v for k, v in jaxsph.STILL_WATER.items() if scheme == "2nd-1st" or k != "hydrostatic_split"}
 
 
 def extra_for(case, mode, d0, factor, scheme="2nd-1st", formulation="default") -> dict:
+    """A point's Config options: its formulation's, and for the adaptive step the bound ``factor``
+    x the scene's fixed step (FAST_FACTOR for "fast_dambreak", whose Courant limit must bind)."""
     out = formulation_options(formulation, scheme)
     if mode == "fixed":
         return out
     make = scenes.hydrostatic if case == "hydrostatic" else scenes.cadam_bump  # cadam, cadam_ritter
+    factor = FAST_FACTOR if formulation == "fast_dambreak" else factor
     return {**out, "adaptive_dt": True, "dt": factor * make(d0=d0).params.dt}
 
 
@@ -182,7 +193,7 @@ def main():
     ap.add_argument("--schemes", nargs="+", default=["2nd-1st", "0th-0th"])
     ap.add_argument("--dt-modes", nargs="+", choices=("fixed", "adaptive"), default=["fixed", "adaptive"])
     ap.add_argument("--adaptive-factor", type=float, default=4.0)
-    ap.add_argument("--formulations", nargs="+", choices=("default", "still_water"), default=["default"])
+    ap.add_argument("--formulations", nargs="+", choices=FORMULATIONS, default=["default"])
     ap.add_argument("--t-end", type=float, default=None, help="override the case's end time [s] (smoke runs)")
     ap.add_argument("--redo", action="store_true", help="rerun points whose JSON exists")
     ap.add_argument("--results", type=Path, default=RESULTS, help="where JSON and PNG go")
