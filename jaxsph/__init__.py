@@ -22,7 +22,7 @@ jax.config.update("jax_enable_x64", True)
 from . import accuracy, bathymetry, coordinates, kernels, krylov, neighbors, operators  # noqa: E402
 from . import pressure, scenes, solver, stabilization, state  # noqa: E402
 from .cli import compilation_cache  # noqa: E402
-from .config import FAST_DAMBREAK, LONG_STEP, STILL_WATER, Config, Params  # noqa: E402
+from .config import FAST_DAMBREAK, LONG_STEP, PRESETS, STILL_WATER, Config, Params  # noqa: E402
 from .driver import SimulationError, run  # noqa: E402
 from .operators import second_derivatives  # noqa: E402
 from .solver import simulate_jit as simulate  # noqa: E402
@@ -31,5 +31,5 @@ from .state import State  # noqa: E402
 __version__ = "0.1.0"
 
 __all__ = ["accuracy", "bathymetry", "coordinates", "kernels", "krylov", "neighbors", "operators",
-           "pressure", "scenes", "solver", "stabilization", "state", "Config", "Params", "State", "STILL_WATER", "LONG_STEP", "FAST_DAMBREAK",
+           "pressure", "scenes", "solver", "stabilization", "state", "Config", "Params", "State", "STILL_WATER", "LONG_STEP", "FAST_DAMBREAK", "PRESETS",
            "SimulationError", "run", "simulate", "compilation_cache", "second_derivatives", "__version__"]

@@ -1,6 +1,6 @@
 """Command line.
 
-  jaxsph run SCENE --out FILE.h5 [--t-end T] [--resume] [KEY=VALUE ...]
+  jaxsph run SCENE --out FILE.h5 [--t-end T] [--resume] [--preset NAME ...] [--dry-run] [KEY=VALUE ...]
   jaxsph scenes                  list scenes and their parameters (defaults, units)
   jaxsph info FILE.h5            summarize an output file (how far it ran, diagnostics, gauges)
   jaxsph demo                    the hydrostatic tank at small size, both schemes (the main job)
@@ -159,12 +159,18 @@ def run_scene(args) -> int:
     from pathlib import Path
 
     from . import driver, scenes
+    from .config import PRESETS
 
     if args.scene not in scenes.SCENES:
         print(f"unknown scene {args.scene!r}; scenes: {', '.join(scenes.SCENES)}", file=sys.stderr)
         return 2
     builder = scenes.SCENES[args.scene]
-    kw = parse_assignments(args.assignments)
+    unknown = [p for p in args.preset if p not in PRESETS]
+    if unknown:
+        print(f"jaxsph run: --preset must be one of {', '.join(PRESETS)}, got {unknown[0]!r}", file=sys.stderr)
+        return 2
+    # the presets' options in the order given, then KEY=VALUE, which overrides them
+    kw = {k: v for p in args.preset for k, v in PRESETS[p].items()} | parse_assignments(args.assignments)
     known = options(builder)
     unknown = sorted(set(kw) - set(known))
     if unknown:
@@ -192,6 +198,9 @@ def run_scene(args) -> int:
     except (ValueError, TypeError) as e:
         print(f"jaxsph run: {e}", file=sys.stderr)
         return 2
+    if args.dry_run:
+        print(describe(args.scene, scene, args.t_end))
+        return 0
     try:
         driver.run(scene, args.t_end, args.out, resume=args.resume, chunk=args.chunk)
     except driver.SimulationError as e:
@@ -199,6 +208,22 @@ def run_scene(args) -> int:
         return 1
     print(f"wrote {args.out}")
     return 0
+
+
+def describe(name, scene, t_end) -> str:
+    """What ``jaxsph run --dry-run`` prints: the scene's size, step (its bound where adaptive),
+    alpha and end time, and every solver option that differs from ``jaxsph.Config``'s default
+    (a scene's own choices, such as the dam breaks' guards, among them)."""
+    import numpy as np
+
+    c, n = scene.config, int(np.size(scene.state.kind))
+    fluid = int(np.sum(np.asarray(scene.state.kind) == 0))
+    changed = {k: getattr(c, k) for k, d in solver_options().items() if getattr(c, k) != d}
+    step = "adaptive, bound" if c.adaptive_dt else "fixed"
+    return (f"{name}: {n} particles ({fluid} fluid), d0 = {c.d0:g}, dt {step} {float(scene.params.dt):.4g}, "
+            f"alpha {float(scene.params.alpha):.4g}, t_end {t_end if t_end is not None else scene.t_end:g}; "
+            "options other than the defaults: "
+            + (", ".join(f"{k}={v!r}" for k, v in sorted(changed.items())) or "none"))
 
 
 def info(args) -> int:
@@ -259,6 +284,11 @@ def list_scenes(args) -> int:
             line = "   "
         line += " " + item
     print(line)
+    from .config import PRESETS
+
+    print("presets (jaxsph run --preset NAME; jaxsph.PRESETS):")
+    for name, opts in PRESETS.items():
+        print(f"    {name:<14} " + " ".join(f"{k}={v!r}" for k, v in opts.items()))
     return 0
 
 
@@ -280,6 +310,11 @@ def main(argv=None) -> int:
     r.add_argument("--t-end", type=float, default=None, help="end time [s] (default: the scene's)")
     r.add_argument("--resume", action="store_true", help="continue from the last snapshot in --out")
     r.add_argument("--chunk", type=int, default=100, help="steps per compiled chunk")
+    r.add_argument("--preset", action="append", default=[], metavar="NAME",
+                   help="an option set (jaxsph.PRESETS: still_water, long_step, fast_dambreak; repeatable; "
+                        "KEY=VALUE overrides it)")
+    r.add_argument("--dry-run", action="store_true",
+                   help="build the scene, print its size and the options that differ from the defaults, run nothing")
     r.add_argument("assignments", nargs="*", metavar="KEY=VALUE",
                    help="scene parameters and solver options (`jaxsph scenes` lists both)")
     sub.add_parser("scenes", help="list scenes and their parameters")

@@ -80,7 +80,9 @@ LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1)
 # - PySPH's dam break over 0.25-0.5 s: 0.53x sisph's time per simulated second at its largest
 #   stable step, the surge front within a point of sisph's;
 # - CADAM, 40 s: at d0 = 0.15 m four of four ensemble runs at the defaults' records in 0.84x the
-#   time, at 0.075 m one run in 0.56x; Courant 0.4 loses two of four;
+#   time, at 0.075 m one run in 0.56x; Courant 0.4 loses two of four; on the speed-accuracy
+#   chart (both schemes, 0.15-0.075 m, bound 8x) 0.45-0.86x the adaptive defaults' wall time,
+#   closer to Ritter's exact solution at five points of six, 0th-0th at 0.075 m the chart's front;
 # - the paper's flume (d0 = 2.22 cm, the bound 8x its fixed step): 45 s 20x faster, its gauge
 #   records 0.07-0.16 H0 from the fixed-step run's (as much as halving the resolution moves them);
 #   the defaults at the same bound move them as much: the longer step does, with its smaller
@@ -91,6 +93,9 @@ LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1)
 # (8x its fixed step, as measured: 8-9.5x). The dam-break scenes' alpha defaults to 50 dt, so a
 # larger bound also strengthens the PPE's relaxation term unless alpha is given.
 FAST_DAMBREAK = dict(courant=0.3, ppe_tol=1e-4)
+
+# The option sets by name (``jaxsph run --preset NAME``; ``jaxsph scenes`` lists them).
+PRESETS = {"still_water": STILL_WATER, "long_step": LONG_STEP, "fast_dambreak": FAST_DAMBREAK}
 
 
 @dataclasses.dataclass(frozen=True)

@@ -302,6 +302,33 @@ def test_every_listed_option_reaches_every_scene():
         assert sc.config.ppe_tol == extra["ppe_tol"]
 
 
+def test_cli_presets_and_dry_run(tmp_path, capsys):
+    """`jaxsph run --preset NAME` applies a jaxsph.PRESETS option set (in the order given; KEY=VALUE
+    overrides it), an unknown name is refused naming the allowed ones, and --dry-run builds the
+    scene and prints the options that differ from the defaults without running or writing."""
+    import jaxsph
+    from jaxsph import cli
+
+    out = tmp_path / "x.h5"
+    assert set(jaxsph.PRESETS) == {"still_water", "long_step", "fast_dambreak"}
+    assert jaxsph.PRESETS["fast_dambreak"] is jaxsph.FAST_DAMBREAK
+    argv = ["run", "cadam_bump", "--out", str(out), "--dry-run", "--preset", "fast_dambreak", "d0=0.3",
+            "adaptive_dt=true", "dt=0.044", "ppe_tol=1e-5"]
+    assert cli.main(argv) == 0
+    text = capsys.readouterr().out
+    assert "courant=0.3" in text and "ppe_tol=1e-05" in text and "adaptive_dt=True" in text  # the override wins
+    assert "wall_guard=True" in text and "bound 0.044" in text and not out.exists()
+    assert cli.main(["run", "hydrostatic", "--out", str(out), "--dry-run", "--preset", "still_water",
+                     "--preset", "long_step", "d0=5"]) == 0
+    text = capsys.readouterr().out
+    assert "shifting=False" in text and "reproject=4" in text and "options other than the defaults: none" not in text
+    assert cli.main(["run", "hydrostatic", "--out", str(out), "--dry-run", "d0=5"]) == 0
+    assert "options other than the defaults: none" in capsys.readouterr().out
+    assert cli.main(["run", "hydrostatic", "--out", str(out), "--preset", "fast", "d0=5"]) == 2
+    assert "--preset must be one of still_water, long_step, fast_dambreak, got 'fast'" in capsys.readouterr().err
+    assert cli.main(["scenes"]) == 0 and "fast_dambreak  courant=0.3 ppe_tol=0.0001" in capsys.readouterr().out
+
+
 def test_cli_output_directory_must_exist(tmp_path, capsys):
     from jaxsph import cli
 
