@@ -82,7 +82,8 @@ LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1)
 # - CADAM, 40 s: at d0 = 0.15 m four of four ensemble runs at the defaults' records in 0.84x the
 #   time, at 0.075 m one run in 0.56x; Courant 0.4 loses two of four; on the speed-accuracy
 #   chart (both schemes, 0.15-0.05 m, bound 8x) 0.45-0.86x the adaptive defaults' wall time,
-#   closer to Ritter's exact solution at seven points of eight, 0th-0th at 0.075-0.05 m the front;
+#   closer to Ritter's exact solution at seven points of eight (not resolved at each), 0th-0th at
+#   0.075-0.05 m the front (0.05 m, three bounds: mean nRMSE 0.052 +- 0.002);
 # - the paper's flume (d0 = 2.22 cm, the bound 8x its fixed step): 45 s 20x faster, its gauge
 #   records 0.07-0.16 H0 from the fixed-step run's (as much as halving the resolution moves them);
 #   the defaults at the same bound move them as much: the longer step does, with its smaller
