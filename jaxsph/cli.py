@@ -165,9 +165,9 @@ def run_scene(args) -> int:
         print(f"unknown scene {args.scene!r}; scenes: {', '.join(scenes.SCENES)}", file=sys.stderr)
         return 2
     builder = scenes.SCENES[args.scene]
-    unknown = [p for p in args.preset if p not in PRESETS]
-    if unknown:
-        print(f"jaxsph run: --preset must be one of {', '.join(PRESETS)}, got {unknown[0]!r}", file=sys.stderr)
+    bad_preset = next((p for p in args.preset if p not in PRESETS), None)
+    if bad_preset is not None:
+        print(f"jaxsph run: --preset must be one of {', '.join(PRESETS)}, got {bad_preset!r}", file=sys.stderr)
         return 2
     # the presets' options in the order given, then KEY=VALUE, which overrides them
     kw = {k: v for p in args.preset for k, v in PRESETS[p].items()} | parse_assignments(args.assignments)
