@@ -137,10 +137,12 @@ def options(builder) -> dict:
 
 
 def check_value(key, value, default):
-    """The error naming ``key`` when a KEY=VALUE does not have its default's type, else None (None
-    defaults and None values pass: the builder decides)."""
-    if default is None or value is None:
+    """The error naming ``key`` when a KEY=VALUE does not have its default's type, else None (where
+    the default is None the builder decides; a None value is refused where the default is not)."""
+    if default is None:
         return None
+    if value is None:
+        return f"{key} cannot be none (default {default!r})"
     number = isinstance(value, (int, float)) and not isinstance(value, bool)
     if isinstance(default, bool):
         ok, kind = isinstance(value, bool), "true or false"
@@ -171,6 +173,17 @@ def run_scene(args) -> int:
         return 2
     # the presets' options in the order given, then KEY=VALUE, which overrides them
     kw = {k: v for p in args.preset for k, v in PRESETS[p].items()} | parse_assignments(args.assignments)
+    out = Path(args.out)
+    if args.resume and not out.is_file():
+        print(f"jaxsph run: --resume needs an existing output file, {str(out)!r} is not one", file=sys.stderr)
+        return 2
+    stored = {}
+    if args.resume:  # the run's own parameters, from the file; what the command line gives must agree
+        try:
+            stored = file_parameters(out, args.scene)
+        except ValueError as e:
+            print(f"jaxsph run: {e}", file=sys.stderr)
+            return 2
     known = options(builder)
     unknown = sorted(set(kw) - set(known))
     if unknown:
@@ -186,28 +199,57 @@ def run_scene(args) -> int:
     if args.chunk < 1:
         print(f"jaxsph run: --chunk must be >= 1 (steps per compiled chunk), got {args.chunk!r}", file=sys.stderr)
         return 2
-    out = Path(args.out)
-    if args.resume and not out.is_file():
-        print(f"jaxsph run: --resume needs an existing output file, {str(out)!r} is not one", file=sys.stderr)
-        return 2
     if not out.parent.is_dir():
         print(f"jaxsph run: --out {str(out)!r}: directory {str(out.parent)!r} does not exist", file=sys.stderr)
         return 2
     try:
-        scene = builder(**kw)
+        scene = builder(**(stored | kw))
     except (ValueError, TypeError) as e:
         print(f"jaxsph run: {e}", file=sys.stderr)
         return 2
     if args.dry_run:
         print(describe(args.scene, scene, args.t_end))
         return 0
+    if out.exists() and not (args.resume or args.overwrite):
+        print(f"jaxsph run: --out {str(out)!r} exists: add --resume to continue its run or --overwrite to "
+              "replace it", file=sys.stderr)
+        return 2
     try:
         driver.run(scene, args.t_end, args.out, resume=args.resume, chunk=args.chunk)
     except driver.SimulationError as e:
         print(f"jaxsph run: {e}", file=sys.stderr)
         return 1
+    except ValueError as e:  # the driver's own checks (a file that is not this scene's run, ...)
+        print(f"jaxsph run: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:  # the driver wrote the last good state and said so
+        return 130
     print(f"wrote {args.out}")
     return 0
+
+
+def file_parameters(path, scene_name) -> dict:
+    """The scene parameters a jaxsph output file was run with (its ``config`` attribute), for
+    ``--resume``; ValueError where it is not a jaxsph file of scene ``scene_name`` or holds no
+    snapshot to resume from."""
+    import json
+
+    from . import io as jio
+
+    try:
+        attrs = jio.read_attrs(path)
+        has_snapshot = bool(jio.snapshot_names(path))
+    except (OSError, KeyError) as e:
+        raise ValueError(f"--resume: {str(path)!r} is not a readable jaxsph output file ({e})") from None
+    if "scene" not in attrs or "config" not in attrs:
+        raise ValueError(f"--resume: {str(path)!r} is not a jaxsph output file (no 'scene' / 'config' attributes)")
+    if attrs["scene"] != scene_name:
+        raise ValueError(f"--resume: {str(path)!r} holds a {attrs['scene']!r} run, not {scene_name!r}")
+    if not has_snapshot:
+        raise ValueError(f"--resume: {str(path)!r} holds no snapshot to continue from")
+    nonfinite = {"inf": float("inf"), "-inf": float("-inf"), "nan": float("nan")}  # as io.strict_json wrote them
+    return {k: nonfinite.get(v, v) if isinstance(v, str) else v
+            for k, v in json.loads(attrs["config"]).get("parameters", {}).items()}
 
 
 def describe(name, scene, t_end) -> str:
@@ -308,7 +350,9 @@ def main(argv=None) -> int:
     r.add_argument("scene")
     r.add_argument("--out", required=True, help="output file (.h5)")
     r.add_argument("--t-end", type=float, default=None, help="end time [s] (default: the scene's)")
-    r.add_argument("--resume", action="store_true", help="continue from the last snapshot in --out")
+    r.add_argument("--resume", action="store_true",
+                   help="continue the run in --out from its last snapshot, with the file's parameters")
+    r.add_argument("--overwrite", action="store_true", help="replace --out if it exists")
     r.add_argument("--chunk", type=int, default=100, help="steps per compiled chunk")
     r.add_argument("--preset", action="append", default=[], metavar="NAME",
                    help="an option set (jaxsph.PRESETS: still_water, long_step, fast_dambreak; repeatable; "

@@ -386,14 +386,15 @@ class Config:
                 isinstance(self.support_slots, (int, np.integer)) and self.support_slots >= 0):
             raise ValueError(f"Config.support_slots must be an int >= 0 (kernel-support slots per particle; 0: 1.25 x "
                              f"a lattice particle's pairs inside 2h), got {self.support_slots!r}")
-        if self.skin < 0:
-            raise ValueError(f"Config.skin must be >= 0, got {self.skin!r}")
+        _nonnegative("skin", self.skin, "the Verlet skin, x d0")
+        _nonnegative("dt_min", self.dt_min, "the adaptive step's floor [s]; 0: none")
         if not (np.isfinite(self.neighbor_room) and self.neighbor_room >= 1):
             raise ValueError(f"Config.neighbor_room must be a spare-capacity factor >= 1, got {self.neighbor_room!r}")
         if self.neighbor_build not in NEIGHBOR_BUILDS:
             raise ValueError(f"Config.neighbor_build must be one of {NEIGHBOR_BUILDS}, got {self.neighbor_build!r}")
-        if self.ppe_maxiter < 1:
-            raise ValueError(f"Config.ppe_maxiter must be >= 1, got {self.ppe_maxiter!r}")
+        if isinstance(self.ppe_maxiter, (bool, np.bool_)) or not (
+                isinstance(self.ppe_maxiter, (int, np.integer)) and self.ppe_maxiter >= 1):
+            raise ValueError(f"Config.ppe_maxiter must be an int >= 1, got {self.ppe_maxiter!r}")
 
     @property
     def h(self) -> float:

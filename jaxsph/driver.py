@@ -8,9 +8,13 @@ list of the same capacity, so a resumed run repeats an uninterrupted one exactly
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import json
 import math
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -106,13 +110,72 @@ _rebuild_jit = jax.jit(_rebuilt, static_argnums=0)
 
 
 def _state_from_snapshot(snap, like: st.State) -> st.State:
-    d = like.u.dtype
+    d = like.u.dtype  # time keeps its own dtype (float64 in every scene: float32 time drifts past t_end)
     return st.State(jnp.asarray(snap["xi"], d), jnp.asarray(snap["zeta"], d), jnp.asarray(snap["u"], d),
                     jnp.asarray(snap["v"], d), jnp.asarray(snap["p"], d), jnp.asarray(snap["rho"], d),
                     jnp.asarray(snap.get("rho_target", np.zeros_like(snap["rho"])), d),
                     jnp.asarray(snap["free_surface"], bool), jnp.asarray(snap["kind"], jnp.int32),
-                    jnp.asarray(snap["t"], d), jnp.asarray(snap["step"], jnp.int32),
+                    jnp.asarray(snap["t"], like.t.dtype), jnp.asarray(snap["step"], jnp.int32),
                     jnp.asarray(0, jnp.int32))
+
+
+# what a resumed run may change: scene parameters (the end and the snapshot interval) and the Config
+# fields the driver itself grows during a run
+RESUME_FREE = ("t_end", "output_interval")
+DRIVER_SET = ("support_slots", "multigrid_capacity")
+
+
+def check_resumable(path, scene, snap):
+    """ValueError unless ``path`` holds a run of ``scene`` as built now: the same scene name,
+    particle count, parameters (but ``RESUME_FREE``) and Config (but ``DRIVER_SET``), compared as
+    stored (JSON). A run resumed with other settings would continue the file's particles with
+    another spacing, kernel or solver: neither run, and no longer the exact continuation."""
+    attrs = io.read_attrs(path)
+    if "config" not in attrs or "scene" not in attrs:
+        raise ValueError(f"resume: {path} is not a jaxsph output file (no 'scene' / 'config' attributes)")
+    if attrs["scene"] != scene.name:
+        raise ValueError(f"resume: {path} holds a {attrs['scene']!r} run, not {scene.name!r}")
+    stored = json.loads(attrs["config"])
+    now = json.loads(json.dumps(io.strict_json({"parameters": scene.parameters,
+                                                 "config": dataclasses.asdict(scene.config)}), default=str))
+    diff = {}
+    for part, free in (("parameters", RESUME_FREE), ("config", DRIVER_SET)):
+        a, b = stored.get(part, {}), now[part]
+        for k in sorted(set(a) & set(b)):  # a field only one side has: a file from another version
+            if k not in free and k not in diff and a[k] != b[k]:
+                diff[k] = f"{k} = {a[k]!r} in the file, {b[k]!r} now"
+    n_file, n_now = int(np.size(snap["xi"])), int(np.size(scene.state.xi))
+    if n_file != n_now:
+        diff["particles"] = f"{n_file} particles in the file, {n_now} now"
+    if diff:
+        raise ValueError(f"resume: {path} was run with other settings: {'; '.join(diff.values())}. Resume with "
+                         f"the file's settings (`jaxsph info {path}` lists them; `jaxsph run --resume` takes them "
+                         f"from the file) or write a new file")
+
+
+@contextlib.contextmanager
+def _keeping_last_good(save):
+    """Runs the block with SIGTERM (a plain `kill`, a batch system's time limit) raised as
+    SystemExit(143) in the main thread (a handler the caller installed is left alone); on any
+    exception but SimulationError (already diagnosed and written) calls ``save(exception)``, then
+    re-raises it."""
+    own = threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+
+    def stop(signum, frame):
+        raise SystemExit(128 + signum)
+
+    if own:
+        signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    except SimulationError:
+        raise
+    except BaseException as e:
+        save(e)
+        raise
+    finally:
+        if own:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=False, progress=True,
@@ -138,24 +201,33 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
     Raises:
       SimulationError on NaN, PPE non-convergence, wall penetration, a particle leaving the box or
       an overflow that re-allocation cannot fix; the last good state is then the file's last
-      snapshot.
+      snapshot. Any other exception on the way (KeyboardInterrupt, SIGTERM as SystemExit, out of
+      memory) first writes the last completed chunk's state as a snapshot, with the attribute
+      ``stopped`` saying what interrupted it, so ``resume`` loses nothing; ValueError for bad
+      arguments or, with ``resume``, a file that is not this scene's run (``check_resumable``).
     """
     from . import __version__
 
     config, params, s = scene.config, scene.params, scene.state
     t_end = scene.t_end if t_end is None else float(t_end)
     every = scene.output_interval if output_interval is None else float(output_interval)
-    if not t_end > 0:
-        raise ValueError(f"t_end must be > 0, got {t_end!r}")
+    if not (math.isfinite(t_end) and t_end > 0):
+        raise ValueError(f"t_end must be a finite time > 0 [s], got {t_end!r}")
+    if not (math.isfinite(every) and every > 0):
+        raise ValueError(f"output_interval must be a finite time > 0 [s], got {every!r}")
     if chunk < 1:
         raise ValueError(f"chunk must be >= 1, got {chunk!r}")
+    if float(params.dt) < config.dt_min:
+        raise ValueError(f"Config.dt_min = {config.dt_min!r} is above the time step dt = {float(params.dt)!r} "
+                         f"(its bound, where adaptive): dt_min is the floor of the adaptive step")
     search = search_for(config)
     path = Path(out) if out is not None else None
     capacity = cells = None
     if resume:
         if path is None or not path.exists():
             raise ValueError(f"resume needs an existing output file, got {out!r}")
-        snap = io.read_snapshot(path)
+        snap = io.read_snapshot(path)  # ValueError if it holds none
+        check_resumable(path, scene, snap)
         s = _state_from_snapshot(snap, s)
         capacity = int(snap.get("neighbor_capacity", 0)) or None
         cells = int(snap.get("cell_capacity", 0)) or None
@@ -174,61 +246,68 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
     pending = {k: [] for k in fields}
     wall0, t_start = time.perf_counter(), float(s.t)
     reallocations = calls = 0
-    while float(s.t) < t_end - 1e-12:
-        t_chunk = time.perf_counter()
-        nbrs = _rebuild_jit(search, s, nbrs)
-        (s1, nb1), info = simulate_jit(config, params, s, nbrs, chunk, jnp.asarray(t_end, s.t.dtype))
-        status = int(s1.status)
-        calls += 1
-        if timings is not None:
-            timings.append(time.perf_counter() - t_chunk)
-        if status & st.NEIGHBOR_OVERFLOW:  # dropped pairs may have caused the other bits too
-            reallocations += 1
-            if reallocations > max_reallocations:
-                _fail(path, s, params, pending, nbrs, status, support_slots=config.support_slots)
-            nbrs, what = _grown(search, s, nbrs, int(nb1.error.code))
-            if what == ["support"]:
-                config = _support_grown(config, nbrs)
-            if events is not None:
-                events.append(dict(step=int(s.step), call=calls - 1, overflow=what, capacity=int(nbrs.max_occupancy),
-                                   cells=nbrs.cell_list_capacity, support_slots=pair_slots(config, nbrs)))
-            if progress:
-                print(f"step {int(s.step)}: {' and '.join(what) or 'list'} overflowed; re-allocated with "
-                      f"{nbrs.max_occupancy} slots ({pair_slots(config, nbrs) or nbrs.max_occupancy} inside 2h), "
-                      f"cells of {nbrs.cell_list_capacity}", file=sys.stderr, flush=True)
-            continue
-        reallocations = 0
-        info = jax.tree.map(np.asarray, info)
-        act = info["active"] & (info["status"] == 0)
-        for k in fields:
-            pending[k].append(np.arange(int(s.step) + 1, int(s.step) + chunk + 1)[act] if k == "step"
-                              else info[k][act])
-        if status:
-            _fail(path, s, params, pending, nbrs, status, failed=s1, blame=_culprits(config, search, params, s1, status),
-                  support_slots=config.support_slots)
-        s, nbrs = s1, nb1
-        grown = size_multigrid(config, s, nbrs, margin=1.5)  # the water spread past a level's cells
-        if grown is not config:
-            if events is not None:
-                events.append(dict(step=int(s.step), call=calls - 1, overflow=["multigrid"],
-                                   multigrid=list(grown.multigrid_capacity)))
-            config = grown
-        done = float(s.t) >= t_end - 1e-12
-        if float(s.t) >= next_out - 1e-9 or done:
-            if path is not None:
-                io.append(path, s, params.bathymetry, {k: np.concatenate(v) for k, v in pending.items()},
-                          nbrs.max_occupancy, nbrs.cell_list_capacity, config.support_slots)
-            pending = {k: [] for k in fields}
-            while next_out <= float(s.t) + 1e-9:
-                next_out += every
-            if progress:
-                wall = time.perf_counter() - wall0
-                rate = (float(s.t) - t_start) / wall if wall > 0 else 0.0  # simulated s per wall s
-                eta = f"  ETA {(t_end - float(s.t)) / rate:.0f} s" if rate > 0 and not done else ""
-                print(f"t = {float(s.t):.4f} s  step {int(s.step)}  "
-                      f"PPE {int(info['ppe_iterations'][act][-1]) if act.any() else 0} it  "
-                      f"max |v| {float(info['max_speed'][act].max()) if act.any() else 0:.3g}  "
-                      f"wall {wall:.1f} s{eta}", file=sys.stderr, flush=True)
+    # on any exception but a diagnosed stop, the last completed chunk's state is written first
+    with _keeping_last_good(lambda e: _interrupted(path, s, params, pending, nbrs, config.support_slots, e)):
+        while float(s.t) < t_end - 1e-12:
+            t_chunk = time.perf_counter()
+            nbrs = _rebuild_jit(search, s, nbrs)
+            (s1, nb1), info = simulate_jit(config, params, s, nbrs, chunk, jnp.asarray(t_end, s.t.dtype))
+            status = int(s1.status)
+            calls += 1
+            if timings is not None:
+                timings.append(time.perf_counter() - t_chunk)
+            if status & st.NEIGHBOR_OVERFLOW:  # dropped pairs may have caused the other bits too
+                reallocations += 1
+                if reallocations > max_reallocations:
+                    _fail(path, s, params, pending, nbrs, status, support_slots=config.support_slots)
+                nbrs, what = _grown(search, s, nbrs, int(nb1.error.code))
+                if what == ["support"]:
+                    config = _support_grown(config, nbrs)
+                if events is not None:
+                    events.append(dict(step=int(s.step), call=calls - 1, overflow=what,
+                                       capacity=int(nbrs.max_occupancy), cells=nbrs.cell_list_capacity,
+                                       support_slots=pair_slots(config, nbrs)))
+                if progress:
+                    print(f"step {int(s.step)}: {' and '.join(what) or 'list'} overflowed; re-allocated with "
+                          f"{nbrs.max_occupancy} slots ({pair_slots(config, nbrs) or nbrs.max_occupancy} inside "
+                          f"2h), cells of {nbrs.cell_list_capacity}", file=sys.stderr, flush=True)
+                continue
+            reallocations = 0
+            info = jax.tree.map(np.asarray, info)
+            act = info["active"] & (info["status"] == 0)
+            for k in fields:
+                pending[k].append(np.arange(int(s.step) + 1, int(s.step) + chunk + 1)[act] if k == "step"
+                                  else info[k][act])
+            if status:
+                _fail(path, s, params, pending, nbrs, status, failed=s1,
+                      blame=_culprits(config, search, params, s1, status), support_slots=config.support_slots)
+            s, nbrs = s1, nb1
+            grown = size_multigrid(config, s, nbrs, margin=1.5)  # the water spread past a level's cells
+            if grown is not config:
+                if events is not None:
+                    events.append(dict(step=int(s.step), call=calls - 1, overflow=["multigrid"],
+                                       multigrid=list(grown.multigrid_capacity)))
+                config = grown
+            # done at t_end; or where a chunk took no step without an error (the device's own test of
+            # t_end): a host loop that went on would call it forever
+            done = float(s.t) >= t_end - 1e-12 or not act.any()
+            if float(s.t) >= next_out - 1e-9 or done:
+                if path is not None:
+                    io.append(path, s, params.bathymetry, {k: np.concatenate(v) for k, v in pending.items()},
+                              nbrs.max_occupancy, nbrs.cell_list_capacity, config.support_slots)
+                pending = {k: [] for k in fields}
+                while next_out <= float(s.t) + 1e-9:
+                    next_out += every
+                if progress:
+                    wall = time.perf_counter() - wall0
+                    rate = (float(s.t) - t_start) / wall if wall > 0 else 0.0  # simulated s per wall s
+                    eta = f"  ETA {(t_end - float(s.t)) / rate:.0f} s" if rate > 0 and not done else ""
+                    print(f"t = {float(s.t):.4f} s  step {int(s.step)}  "
+                          f"PPE {int(info['ppe_iterations'][act][-1]) if act.any() else 0} it  "
+                          f"max |v| {float(info['max_speed'][act].max()) if act.any() else 0:.3g}  "
+                          f"wall {wall:.1f} s{eta}", file=sys.stderr, flush=True)
+            if done:
+                break
     return s
 
 
@@ -255,18 +334,44 @@ def _culprits(config, search, params, state, status, limit=3) -> str:
     return f"; {idx.size} particle(s) concerned: " + ", ".join(each) + (", ..." if idx.size > limit else "")
 
 
-def _fail(path, s, params, pending, nbrs, status, failed=None, blame="", support_slots=0):
-    """Writes the last good state and the diagnostics up to it, then raises SimulationError."""
+def _write_last_good(path, s, params, pending, nbrs, support_slots):
+    """Appends the diagnostics up to state s (pending rows the file has already, or of steps after
+    s, dropped) and s as a snapshot, unless the file's last snapshot is s already."""
     good = int(s.step)
     diag = {k: np.concatenate(v) if v else np.zeros(0) for k, v in pending.items()}
     if diag["step"].size:
-        keep = diag["step"] <= good
+        have = io.read_diagnostics(path)["step"]
+        keep = (diag["step"] > (have[-1] if have.size else -1)) & (diag["step"] <= good)
         diag = {k: v[keep] for k, v in diag.items()}
+    names = io.snapshot_names(path)
+    last = io.read_snapshot(path, names[-1]) if names else None
+    io.append(path, s if last is None or int(last["step"]) != good else None, params.bathymetry,
+              diag, nbrs.max_occupancy, nbrs.cell_list_capacity, support_slots)
+
+
+def _interrupted(path, s, params, pending, nbrs, support_slots, error):
+    """After an exception that is not a diagnosed stop: writes the last good state s and marks the
+    file ``stopped`` with what interrupted it (a failure to write is reported, not raised: the
+    caller re-raises the first error)."""
+    if path is None:
+        return
+    what = f"{type(error).__name__}" + (f": {error}" if str(error) else "")
+    try:
+        _write_last_good(path, s, params, pending, nbrs, support_slots)
+        io.set_attr(path, "stopped", f"interrupted at t = {float(s.t):.6g} s (step {int(s.step)}, the last snapshot) "
+                                     f"by {what}; --resume continues it")
+        print(f"jaxsph: interrupted by {what}; the state at t = {float(s.t):.6g} s (step {int(s.step)}) is the "
+              f"last snapshot in {path}", file=sys.stderr, flush=True)
+    except Exception as e:  # noqa: BLE001 - the original error matters more
+        print(f"jaxsph: interrupted by {what}, and writing the last good state to {path} failed: {e!r}",
+              file=sys.stderr, flush=True)
+
+
+def _fail(path, s, params, pending, nbrs, status, failed=None, blame="", support_slots=0):
+    """Writes the last good state and the diagnostics up to it, then raises SimulationError."""
+    good = int(s.step)
     if path is not None:
-        names = io.snapshot_names(path)
-        last = io.read_snapshot(path, names[-1]) if names else None
-        io.append(path, s if last is None or int(last["step"]) != good else None, params.bathymetry,
-                  diag, nbrs.max_occupancy, nbrs.cell_list_capacity, support_slots)
+        _write_last_good(path, s, params, pending, nbrs, support_slots)
     where = ""
     if failed is not None:
         where = f" between t = {float(s.t):.6g} s (step {good}, last good state) and t = {float(failed.t):.6g} s"

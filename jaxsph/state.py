@@ -24,7 +24,7 @@ MESSAGES = {
     PPE_NOT_CONVERGED: "the pressure Poisson solve did not converge (true residual above ppe_accept); "
                        "raise ppe_maxiter, check the time step, or use ppe_solver='scipy_gmres'",
     WALL_PENETRATION: "a fluid particle crossed a wall; reduce dt or enable the dynamic stabilizer",
-    OUTSIDE_BOX: "a particle left the neighbor-search box; enlarge the domain or reduce dt",
+    OUTSIDE_BOX: "a particle left the neighbor-search box; enlarge the domain (the flumes' headroom) or reduce dt",
     NEIGHBOR_OVERFLOW: "the neighbor list overflowed (or its kernel-support slots did) and could not be re-allocated",
     DT_TOO_SMALL: "the adaptive time step fell below its floor",
 }

@@ -182,6 +182,11 @@ def test_bad_dambreak_input_names_the_field():
         scenes.column_collapse(d0=scenes.collapse.MM_WIDTH / 2)
     with pytest.raises(ValueError, match="length"):
         scenes.column_collapse(length=0.05)
+    with pytest.raises(ValueError, match="headroom must be > 0, got -1.0"):
+        scenes.cadam_bump(d0=0.3, headroom=-1.0)
+    default, high = scenes.cadam_bump(d0=0.3), scenes.cadam_bump(d0=0.3, headroom=3.0)  # the box above the walls
+    assert high.config.box_upper[1] - default.config.box_upper[1] == pytest.approx(3.0 - 2 * 0.75)
+    assert default.parameters["headroom"] == 1.5
 
 
 def test_column_collapse_front_against_martin_moyce(tmp_path, report):

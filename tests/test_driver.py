@@ -77,6 +77,101 @@ def test_kill_and_resume_matches_uninterrupted(uninterrupted, tmp_path):
     np.testing.assert_array_equal(io.read_diagnostics(out)["step"], np.arange(1, 201))
 
 
+@pytest.mark.parametrize("how", ["sigterm", "keyboard"])
+def test_an_interrupt_writes_the_last_chunk_and_resume_ends_as_uninterrupted(how, uninterrupted, tmp_path, monkeypatch):
+    """A SIGTERM (raised as SystemExit(143) while a run is in progress) or a KeyboardInterrupt in
+    the fourth chunk call: the driver first writes the third chunk's state (step 60, between two
+    snapshot times) with its diagnostics and marks the file stopped; the resumed run ends in the
+    uninterrupted run's state, bit for bit, with every step's diagnostics once."""
+    path, final = uninterrupted
+    real, calls = driver.simulate_jit, []
+
+    def interrupted(*a, **k):
+        calls.append(1)
+        if len(calls) == 4:
+            if how == "keyboard":
+                raise KeyboardInterrupt
+            assert signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL, "the driver did not take SIGTERM"
+            signal.raise_signal(signal.SIGTERM)
+        return real(*a, **k)
+
+    monkeypatch.setattr(driver, "simulate_jit", interrupted)
+    out = tmp_path / "interrupted.h5"
+    with pytest.raises(SystemExit if how == "sigterm" else KeyboardInterrupt) as err:
+        jaxsph.run(scenes.hydrostatic(**ARGS), T_END, out, chunk=CHUNK, progress=False)
+    if how == "sigterm":
+        assert err.value.code == 143
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # restored
+    assert io.read_snapshot(out)["step"] == 3 * CHUNK
+    assert "interrupted at t = " in io.read_attrs(out)["stopped"]
+    np.testing.assert_array_equal(io.read_diagnostics(out)["step"], np.arange(1, 3 * CHUNK + 1))
+    monkeypatch.setattr(driver, "simulate_jit", real)
+    resumed = jaxsph.run(scenes.hydrostatic(**ARGS), T_END, out, chunk=CHUNK, progress=False, resume=True)
+    for k in ("xi", "zeta", "u", "v", "p"):
+        np.testing.assert_array_equal(np.asarray(getattr(resumed, k)), np.asarray(getattr(final, k)))
+    np.testing.assert_array_equal(io.read_diagnostics(out)["step"], np.arange(1, 201))
+    assert "stopped" not in io.read_attrs(out)
+
+
+def test_resume_refuses_a_file_of_another_run(uninterrupted, tmp_path):
+    """Resuming with another spacing, solver option or scene is refused, naming what differs,
+    before anything is written (it would continue the file's particles with another kernel)."""
+    path, _ = uninterrupted
+    copy = tmp_path / "copy.h5"
+    copy.write_bytes(path.read_bytes())
+    with pytest.raises(ValueError, match=r"d0 = 2.5 in the file, 5.0 now"):
+        jaxsph.run(scenes.hydrostatic(**{**ARGS, "d0": 5.0}), T_END + 0.02, copy, resume=True, progress=False)
+    with pytest.raises(ValueError, match=r"ppe_tol = 1e-08 in the file, 0.0001 now"):
+        jaxsph.run(scenes.hydrostatic(ppe_tol=1e-4, **ARGS), T_END + 0.02, copy, resume=True, progress=False)
+    with pytest.raises(ValueError, match="holds a 'hydrostatic' run, not 'sloshing'"):
+        jaxsph.run(scenes.hydrostatic(**ARGS)._replace(name="sloshing"), T_END + 0.02, copy, resume=True,
+                   progress=False)
+    assert path.read_bytes() == copy.read_bytes()  # untouched
+
+
+def test_cli_resume_takes_the_files_parameters_and_refuses_to_overwrite(uninterrupted, tmp_path, capsys):
+    """`jaxsph run SCENE --out F --resume` continues F with the parameters it was run with (none
+    need repeating; one that disagrees is refused, naming it); without --resume or --overwrite an
+    existing F is not replaced."""
+    from jaxsph import cli
+
+    path, _ = uninterrupted
+    copy = tmp_path / "copy.h5"
+    copy.write_bytes(path.read_bytes())
+    base = ["run", "hydrostatic", "--out", str(copy), "--chunk", str(CHUNK), "--t-end", str(T_END + 0.02)]
+    assert cli.main(base) == 2
+    assert "exists: add --resume to continue its run or --overwrite to replace it" in capsys.readouterr().err
+    assert cli.main(base + ["--resume", "d0=5.0"]) == 2
+    assert "d0 = 2.5 in the file, 5.0 now" in capsys.readouterr().err
+    assert cli.main(["run", "sloshing", "--out", str(copy), "--resume"]) == 2
+    assert "holds a 'hydrostatic' run, not 'sloshing'" in capsys.readouterr().err
+    assert path.read_bytes() == copy.read_bytes()
+    assert cli.main(base + ["--resume"]) == 0
+    assert io.read_snapshot(copy)["step"] == 240
+
+
+def test_a_float32_runs_time_stays_float64_on_resume():
+    """Time is float64 in every scene (float32 time drifts past t_end; resumed in float32, a run
+    whose time rounded to float32(t_end) < t_end looped without a step): the snapshot's t keeps
+    the state's time dtype, not the fields' one."""
+    sc = scenes.hydrostatic(dtype="float32", **ARGS)
+    snap = {k: np.asarray(v) for k, v in sc.state._asdict().items()} | {"t": 0.1 + 1e-12, "step": 7}
+    s = driver._state_from_snapshot(snap, sc.state)
+    assert s.t.dtype == jnp.float64 and s.u.dtype == jnp.float32 and float(s.t) == 0.1 + 1e-12
+
+
+def test_driver_refuses_bad_intervals_and_a_floor_above_the_step(tmp_path):
+    sc = scenes.hydrostatic(**ARGS)
+    for kw, message in ((dict(output_interval=0.0), "output_interval must be a finite time > 0"),
+                        (dict(output_interval=-1.0), "output_interval must be a finite time > 0"),
+                        (dict(t_end=float("inf")), "t_end must be a finite time > 0")):
+        with pytest.raises(ValueError, match=message):
+            jaxsph.run(sc, out=tmp_path / "x.h5", progress=False, **kw)
+    with pytest.raises(ValueError, match="Config.dt_min = 1.0 is above the time step"):
+        jaxsph.run(scenes.hydrostatic(dt_min=1.0, **ARGS), T_END, tmp_path / "x.h5", progress=False)
+    assert not (tmp_path / "x.h5").exists()
+
+
 def test_forced_nan_stops_with_diagnosis(tmp_path):
     scene = scenes.hydrostatic(**ARGS)
     fluid = np.nonzero(np.asarray(scene.state.kind) == 0)[0]
@@ -279,11 +374,29 @@ def test_cli_scenes_and_bad_parameter(capsys):
     (["--t-end", "-1"], "--t-end must be a finite time > 0 [s], got -1.0"),
     (["--chunk", "0"], "--chunk must be >= 1"),
     (["--resume"], "--resume needs an existing output file"),
+    (["xsph=none"], "xsph cannot be none (default True)"),
+    (["ppe_tol=null"], "ppe_tol cannot be none (default 1e-08)"),
+    (["transform=0"], "transform must be true, false or None"),
+    (["skin=nan"], "Config.skin must be >= 0"),
+    (["dt_min=1"], "Config.dt_min = 1 is above the time step"),
 ])
 def test_cli_bad_input_is_named_before_any_compilation(argv, message, tmp_path, capsys):
     from jaxsph import cli
 
     assert cli.main(["run", "hydrostatic", "--out", str(tmp_path / "x.h5"), *argv]) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "x.h5").exists()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["gauges=G5"], "gauges must be (name, x) pairs"),
+    (["rounding=abc"], "rounding must be a length"),
+    (["h_over_d0=1.6"], "the kernel support 2h reaches past the 3 wall layers (allowed: h_over_d0 <= 1.5)"),
+])
+def test_cli_bad_flume_input_is_named(argv, message, tmp_path, capsys):
+    from jaxsph import cli
+
+    assert cli.main(["run", "cadam_bump", "--out", str(tmp_path / "x.h5"), "d0=0.3", *argv]) == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "x.h5").exists()
 

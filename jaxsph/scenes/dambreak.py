@@ -33,6 +33,8 @@ _COMMON = (
     ("dynamic_stabilizer", True, "dynamic stabilizer"),
     ("shifting", True, "optimized particle shifting"),
     ("gauges", None, "water-level gauges ((name, x), ...); default the scene's"),
+    ("headroom", None, "height of the neighbor-search box above the wall tops [length]; default 2 h0 (a particle "
+                       "thrown higher stops the run)"),
     ("wall_guard", GUARDS["wall_guard"], "mirror a fluid particle the step carried past a wall back (Config.wall_guard)"),
     ("max_stencil_spread", GUARDS["max_stencil_spread"], "SPH(2) rows with a non-negative diagonal or spread beyond this x their sum take Espanol-Revenga's (Config)"),
 )
@@ -77,10 +79,19 @@ CADAM_PARAMETERS = (
 CADAM_GAUGES = (("G4", 19.5), ("G10", 25.5), ("G13", 28.5), ("G20", 35.5))
 
 
+def _gauge_pairs(gauges) -> tuple:
+    """((name, x), ...) from gauges given as pairs; ValueError naming ``gauges`` otherwise."""
+    try:
+        pairs = tuple((str(n), float(x)) for n, x in gauges)
+    except (TypeError, ValueError):
+        raise ValueError(f"gauges must be (name, x) pairs, e.g. (('G4', 19.5), ('G20', 35.5)), got {gauges!r}") from None
+    return pairs
+
+
 def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, length, gate, h0, sill, sill_height,
            pool_level, pool_from, t_end, output_interval, scheme, rounding, dtype, ppe_solver,
-           adaptive_dt, xsph, dynamic_stabilizer, shifting, default_dt, **config_overrides) -> Scene:
-    gauges = default_gauges if gauges is None else tuple((str(n), float(x)) for n, x in gauges)
+           adaptive_dt, xsph, dynamic_stabilizer, shifting, headroom, default_dt, **config_overrides) -> Scene:
+    gauges = default_gauges if gauges is None else _gauge_pairs(gauges)
     args = {k: v for k, v in locals().items() if k not in ("name", "units", "default_gauges", "default_dt",
                                                             "config_overrides")}
     args["gauges"] = [list(g) for g in gauges]
@@ -98,6 +109,8 @@ def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, l
     if length / d0 < 8 or h0 / d0 < 2:
         raise ValueError(f"d0 = {d0} is too coarse: need length >= 8 d0 and h0 >= 2 d0")
     width = math.floor(length / d0 + 1e-9) * d0  # the flume as a whole number of lattice columns
+    if rounding is not None and (isinstance(rounding, bool) or not isinstance(rounding, (int, float, np.number))):
+        raise ValueError(f"rounding must be a length [the scene's unit] or None (4 d0), got {rounding!r}")
     rounding = 4 * d0 if rounding is None else float(rounding)
     check_positive("rounding", rounding)
     half_flank = 0.5 * min(xc - x0, x1 - xc)
@@ -109,8 +122,10 @@ def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, l
     params = Params(bathymetry=bed, nu=nu, alpha=alpha, gravity=g, rho0=rho0, dt=dt)
     check_params(params)
     wall_top = 2.0 * h0 + LAYERS * d0
+    headroom = 2.0 * h0 if headroom is None else headroom
+    check_positive("headroom", headroom)
     config_overrides = {**GUARDS, **config_overrides}  # spray on the bed, sparse surface clouds
-    config = tank_config(width, wall_top, d0, LAYERS, headroom=2.0 * h0, scheme=scheme, transform=True,
+    config = tank_config(width, wall_top, d0, LAYERS, headroom=float(headroom), scheme=scheme, transform=True,
                          dtype=dtype, ppe_solver=ppe_solver, xsph=xsph, dynamic_stabilizer=dynamic_stabilizer,
                          shifting=shifting, adaptive_dt=adaptive_dt,
                          gauges=tuple((n, float(x)) for n, x in gauges if x < width), **config_overrides)
@@ -118,7 +133,7 @@ def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, l
     # unstretched: a column holds n d0 of water with n = round(depth / d0); a stretched column
     # would start compressed and expand to n d0 anyway (every particle has volume d0^2)
     xi, zeta, kind = column_particles(width, wall_top, d0, LAYERS, surface, bed, stretch=False)
-    args.update(dt=dt, alpha=alpha, rounding=rounding, sill=[x0, xc, x1])
+    args.update(dt=dt, alpha=alpha, rounding=rounding, sill=[x0, xc, x1], headroom=float(headroom))
     return Scene(name, config, params, initial_state(xi, zeta, kind, dtype), args, units, t_end,
                  output_interval)
 
@@ -127,7 +142,7 @@ def dambreak_sill(d0=0.4, scheme="2nd-1st", dt=None, alpha=None, nu=9.8e-3, g=98
                   length=560.0, gate=239.0, h0=11.1, sill=(400.0, 445.0, 490.0), sill_height=6.5,
                   pool_level=2.5, pool_from=490.0, t_end=45.0, output_interval=0.1, rounding=None,
                   dtype="float64", ppe_solver="bicgstab", adaptive_dt=False, xsph=True,
-                  dynamic_stabilizer=True, shifting=True, gauges=None, **config_overrides) -> Scene:
+                  dynamic_stabilizer=True, shifting=True, gauges=None, headroom=None, **config_overrides) -> Scene:
     """The paper's §5.2 flume (Soares-Frazao 2007 layout, METHOD.md §10.2), cm-g-s units.
 
     Gauges G1 = 393.5, G2 = 492.5, G3 = 557.5 cm. The experiment's series are not public: this
@@ -142,7 +157,7 @@ def cadam_bump(d0=0.05, scheme="2nd-1st", dt=None, alpha=None, nu=1e-6, g=9.81, 
                length=38.0, gate=15.5, h0=0.75, sill=(25.5, 28.5, 31.5), sill_height=0.4,
                pool_level=0.15, pool_from=28.5, t_end=40.0, output_interval=0.5, rounding=None,
                dtype="float64", ppe_solver="bicgstab", adaptive_dt=False, xsph=True,
-               dynamic_stabilizer=True, shifting=True, gauges=None, **config_overrides) -> Scene:
+               dynamic_stabilizer=True, shifting=True, gauges=None, headroom=None, **config_overrides) -> Scene:
     """The CADAM dam break over a triangular bump (38 m flume), SI units.
 
     Gauges G4 = 19.5, G10 = 25.5 (bump toe), G13 = 28.5 (crest), G20 = 35.5 m, whose measured

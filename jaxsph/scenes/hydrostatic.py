@@ -55,11 +55,10 @@ def hydrostatic(rsin=6.0, d0=0.5, scheme="2nd-1st", dt=None, alpha=1e-2, nu=9.8e
     if abs(rsin) > depth - 2 * d0:
         raise ValueError(f"rsin = {rsin} cm: the bottom would reach the free surface (depth {depth} cm "
                          f"leaves at most |rsin| <= {depth - 2 * d0} cm with two particle layers)")
+    if transform is not None and not isinstance(transform, (bool, np.bool_)):
+        raise ValueError(f"transform must be true, false or None (None: only where rsin != 0), got {transform!r}")
     if transform is False and rsin != 0:
         raise ValueError(f"transform=False with rsin = {rsin}: a curved bed needs the transformation")
-    h_over_d0 = config_overrides.get("h_over_d0", 1.2)
-    if np.ceil(2 * h_over_d0 - 1e-9) > LAYERS:
-        raise ValueError(f"h_over_d0 = {h_over_d0}: the kernel support 2h reaches past the {LAYERS} wall layers")
     dt = 1e-4 * d0 / 0.5 if dt is None else dt
     bed = bm.Sinusoidal(float(rsin)) if rsin != 0 else bm.Flat(0.0)
     params = Params(bathymetry=bed, nu=nu, alpha=alpha, gravity=g, rho0=rho0, dt=dt)

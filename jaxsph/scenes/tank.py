@@ -90,6 +90,10 @@ def state_over(xi, zeta, kind, surface_fn, bathymetry, dtype):
 def tank_config(width, wall_top, d0, layers, headroom=None, **kw) -> Config:
     """Config of a closed tank; the search box reaches ``headroom`` above the wall tops
     (default 4 (layers + 2) d0): a particle thrown higher stops the run."""
+    h_over_d0 = kw.get("h_over_d0", Config.__dataclass_fields__["h_over_d0"].default)
+    if np.isfinite(h_over_d0) and np.ceil(2 * h_over_d0 - 1e-9) > layers:
+        raise ValueError(f"h_over_d0 = {h_over_d0}: the kernel support 2h reaches past the {layers} wall layers "
+                         f"(allowed: h_over_d0 <= {layers / 2})")
     margin = (layers + 2) * d0
     headroom = 4 * margin if headroom is None else headroom
     return Config(d0=d0, box_lower=(-margin, -margin), box_upper=(width + margin, wall_top + headroom),
@@ -106,6 +110,9 @@ def initial_state(xi, zeta, kind, dtype) -> State:
 
 
 def check_positive(name, v):
+    """ValueError naming ``name`` unless v is a finite number > 0."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.number)):
+        raise ValueError(f"{name} must be a number > 0, got {v!r}")
     if not (np.isfinite(v) and v > 0):
         raise ValueError(f"{name} must be > 0, got {v!r}")
 
