@@ -81,13 +81,14 @@ def extra_for(case, mode, d0, factor, scheme="2nd-1st", formulation="default") -
     return {**out, "adaptive_dt": True, "dt": factor * make(d0=d0).params.dt}
 
 
-def point_path(case, scheme, d0, mode, formulation="default") -> Path:
-    return POINTS / f"{case}_{scheme}_d{d0:.4g}_{mode}{'' if formulation == 'default' else '_' + formulation}.json"
+def point_path(case, scheme, d0, mode, formulation="default", scene_extra=None) -> Path:
+    more = "".join(f"_{k}{v}" for k, v in sorted((scene_extra or {}).items()))
+    return POINTS / f"{case}_{scheme}_d{d0:.4g}_{mode}{'' if formulation == 'default' else '_' + formulation}{more}.json"
 
 
 def run_point(case, scheme, d0, mode, args, formulation="default") -> dict:
     t_end = args.t_end or CASES[case][1]
-    extra = extra_for(case, mode, d0, args.adaptive_factor, scheme, formulation)
+    extra = extra_for(case, mode, d0, args.adaptive_factor, scheme, formulation) | args.scene_extra
     work = Path(args.work) / case
     work.mkdir(parents=True, exist_ok=True)
     if case == "hydrostatic":
@@ -122,7 +123,7 @@ def run(args):
         for mode in args.dt_modes:
             for scheme in args.schemes:
                 for formulation in args.formulations:
-                    path = point_path(args.case, scheme, d0, mode, formulation)
+                    path = point_path(args.case, scheme, d0, mode, formulation, args.scene_extra)
                     if path.exists() and not args.redo:
                         continue
                     p = run_point(args.case, scheme, d0, mode, args, formulation)
@@ -196,6 +197,8 @@ def main():
     ap.add_argument("--formulations", nargs="+", choices=FORMULATIONS, default=["default"])
     ap.add_argument("--t-end", type=float, default=None, help="override the case's end time [s] (smoke runs)")
     ap.add_argument("--redo", action="store_true", help="rerun points whose JSON exists")
+    ap.add_argument("--scene-extra", type=json.loads, default={},
+                    help='JSON of scene parameters added to every point (e.g. \'{"headroom": 3.0}\'; in the point\'s name)')
     ap.add_argument("--results", type=Path, default=RESULTS, help="where JSON and PNG go")
     ap.add_argument("--work", default="/work/jaxsph_runs/speed_accuracy")
     ap.add_argument("--cadam-work", default="/work/jaxsph_runs/cadam_v2")

@@ -175,6 +175,8 @@ def test_speed_accuracy_benchmark_smoke(tmp_path, bench):
     assert sa.extra_for("cadam", "adaptive", 0.3, 4.0, "0th-0th")["dt"] == 4.0 * fixed
     with pytest.raises(ValueError, match="formulation must be one of .*got 'fast'"):
         sa.formulation_options("fast", "2nd-1st")
+    named = sa.point_path("cadam", "2nd-1st", 0.0375, "adaptive", "fast_dambreak", {"headroom": 3.0}).name
+    assert named == "cadam_2nd-1st_d0.0375_adaptive_fast_dambreak_headroom3.0.json"  # --scene-extra in the name
 
 
 def test_tangent_growth_benchmark_smoke(tmp_path, bench):
