@@ -184,9 +184,9 @@ def test_bad_dambreak_input_names_the_field():
         scenes.column_collapse(length=0.05)
     with pytest.raises(ValueError, match="headroom must be > 0, got -1.0"):
         scenes.cadam_bump(d0=0.3, headroom=-1.0)
-    default, high = scenes.cadam_bump(d0=0.3), scenes.cadam_bump(d0=0.3, headroom=3.0)  # the box above the walls
-    assert high.config.box_upper[1] - default.config.box_upper[1] == pytest.approx(3.0 - 2 * 0.75)
-    assert default.parameters["headroom"] == 1.5
+    default, low = scenes.cadam_bump(d0=0.3), scenes.cadam_bump(d0=0.3, headroom=1.5)  # the box above the walls
+    assert default.config.box_upper[1] - low.config.box_upper[1] == pytest.approx(4 * 0.75 - 1.5)
+    assert default.parameters["headroom"] == 4 * 0.75
 
 
 def test_column_collapse_front_against_martin_moyce(tmp_path, report):

@@ -33,7 +33,7 @@ _COMMON = (
     ("dynamic_stabilizer", True, "dynamic stabilizer"),
     ("shifting", True, "optimized particle shifting"),
     ("gauges", None, "water-level gauges ((name, x), ...); default the scene's"),
-    ("headroom", None, "height of the neighbor-search box above the wall tops [length]; default 2 h0 (a particle "
+    ("headroom", None, "height of the neighbor-search box above the wall tops [length]; default 4 h0 (a particle "
                        "thrown higher stops the run)"),
     ("wall_guard", GUARDS["wall_guard"], "mirror a fluid particle the step carried past a wall back (Config.wall_guard)"),
     ("max_stencil_spread", GUARDS["max_stencil_spread"], "SPH(2) rows with a non-negative diagonal or spread beyond this x their sum take Espanol-Revenga's (Config)"),
@@ -122,7 +122,9 @@ def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, l
     params = Params(bathymetry=bed, nu=nu, alpha=alpha, gravity=g, rho0=rho0, dt=dt)
     check_params(params)
     wall_top = 2.0 * h0 + LAYERS * d0
-    headroom = 2.0 * h0 if headroom is None else headroom
+    # 4 h0: a CADAM run at d0 = 0.0375 m threw a spray particle 2 h0 above the walls at 8.9 s (the
+    # box of 2 h0 stopped it there); the taller box cost nothing measurable (benchmarks/README.md)
+    headroom = 4.0 * h0 if headroom is None else headroom
     check_positive("headroom", headroom)
     config_overrides = {**GUARDS, **config_overrides}  # spray on the bed, sparse surface clouds
     config = tank_config(width, wall_top, d0, LAYERS, headroom=float(headroom), scheme=scheme, transform=True,
