@@ -232,24 +232,21 @@ def file_parameters(path, scene_name) -> dict:
     """The scene parameters a jaxsph output file was run with (its ``config`` attribute), for
     ``--resume``; ValueError where it is not a jaxsph file of scene ``scene_name`` or holds no
     snapshot to resume from."""
-    import json
-
     from . import io as jio
 
     try:
-        attrs = jio.read_attrs(path)
+        run = jio.read_run(path)
         has_snapshot = bool(jio.snapshot_names(path))
-    except (OSError, KeyError) as e:
-        raise ValueError(f"--resume: {str(path)!r} is not a readable jaxsph output file ({e})") from None
-    if "scene" not in attrs or "config" not in attrs:
-        raise ValueError(f"--resume: {str(path)!r} is not a jaxsph output file (no 'scene' / 'config' attributes)")
-    if attrs["scene"] != scene_name:
-        raise ValueError(f"--resume: {str(path)!r} holds a {attrs['scene']!r} run, not {scene_name!r}")
+    except ValueError as e:
+        raise ValueError(f"--resume: {e}") from None
+    except KeyError:
+        raise ValueError(f"--resume: {str(path)!r} is not a jaxsph output file (no /snapshots)") from None
+    if run["scene"] != scene_name:
+        raise ValueError(f"--resume: {str(path)!r} holds a {run['scene']!r} run, not {scene_name!r}")
     if not has_snapshot:
         raise ValueError(f"--resume: {str(path)!r} holds no snapshot to continue from")
     nonfinite = {"inf": float("inf"), "-inf": float("-inf"), "nan": float("nan")}  # as io.strict_json wrote them
-    return {k: nonfinite.get(v, v) if isinstance(v, str) else v
-            for k, v in json.loads(attrs["config"]).get("parameters", {}).items()}
+    return {k: nonfinite.get(v, v) if isinstance(v, str) else v for k, v in run["parameters"].items()}
 
 
 def describe(name, scene, t_end) -> str:

@@ -130,17 +130,14 @@ def check_resumable(path, scene, snap):
     particle count, parameters (but ``RESUME_FREE``) and Config (but ``DRIVER_SET``), compared as
     stored (JSON). A run resumed with other settings would continue the file's particles with
     another spacing, kernel or solver: neither run, and no longer the exact continuation."""
-    attrs = io.read_attrs(path)
-    if "config" not in attrs or "scene" not in attrs:
-        raise ValueError(f"resume: {path} is not a jaxsph output file (no 'scene' / 'config' attributes)")
-    if attrs["scene"] != scene.name:
-        raise ValueError(f"resume: {path} holds a {attrs['scene']!r} run, not {scene.name!r}")
-    stored = json.loads(attrs["config"])
+    stored = io.read_run(path)
+    if stored["scene"] != scene.name:
+        raise ValueError(f"resume: {path} holds a {stored['scene']!r} run, not {scene.name!r}")
     now = json.loads(json.dumps(io.strict_json({"parameters": scene.parameters,
                                                  "config": dataclasses.asdict(scene.config)}), default=str))
     diff = {}
     for part, free in (("parameters", RESUME_FREE), ("config", DRIVER_SET)):
-        a, b = stored.get(part, {}), now[part]
+        a, b = stored[part], now[part]
         for k in sorted(set(a) & set(b)):  # a field only one side has: a file from another version
             if k not in free and k not in diff and a[k] != b[k]:
                 diff[k] = f"{k} = {a[k]!r} in the file, {b[k]!r} now"

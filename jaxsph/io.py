@@ -223,3 +223,17 @@ def set_attr(path, key: str, value=None):
 def read_attrs(path) -> dict:
     with h5py.File(path, "r") as f:
         return dict(f.attrs)
+
+
+def read_run(path) -> dict:
+    """What a run's file says of it: {"scene": name, "parameters": {...}, "config": {...}} (the
+    ``config`` attribute as written, non-finite floats as the strings of ``strict_json``);
+    ValueError where ``path`` is not a readable jaxsph output file."""
+    try:
+        attrs = read_attrs(path)
+    except OSError as e:
+        raise ValueError(f"{str(path)!r} is not a readable HDF5 file ({e})") from None
+    if "scene" not in attrs or "config" not in attrs:
+        raise ValueError(f"{str(path)!r} is not a jaxsph output file (no 'scene' / 'config' attributes)")
+    stored = json.loads(attrs["config"])
+    return {"scene": attrs["scene"], "parameters": stored.get("parameters", {}), "config": stored.get("config", {})}

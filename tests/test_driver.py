@@ -145,6 +145,11 @@ def test_cli_resume_takes_the_files_parameters_and_refuses_to_overwrite(uninterr
     assert "d0 = 2.5 in the file, 5.0 now" in capsys.readouterr().err
     assert cli.main(["run", "sloshing", "--out", str(copy), "--resume"]) == 2
     assert "holds a 'hydrostatic' run, not 'sloshing'" in capsys.readouterr().err
+    other = tmp_path / "other.h5"
+    with h5py.File(other, "w") as f:
+        f.create_dataset("x", data=np.zeros(3))
+    assert cli.main(["run", "hydrostatic", "--out", str(other), "--resume"]) == 2
+    assert "is not a jaxsph output file (no 'scene' / 'config' attributes)" in capsys.readouterr().err
     assert path.read_bytes() == copy.read_bytes()
     assert cli.main(base + ["--resume"]) == 0
     assert io.read_snapshot(copy)["step"] == 240
