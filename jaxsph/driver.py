@@ -3,8 +3,9 @@
 ``run(scene, t_end, out)`` advances the scene in chunks of ``chunk`` steps with
 ``solver.simulate``. Between chunks it checks the status bits: a neighbor overflow re-allocates
 the list with more capacity and redoes the chunk; any other error writes the last good state and
-raises ``SimulationError`` with the diagnosis. Each chunk starts from a freshly rebuilt neighbor
-list of the same capacity, so a resumed run repeats an uninterrupted one exactly.
+raises ``SimulationError`` with the diagnosis; an interrupt (Ctrl-C, SIGTERM) or any other exception
+first writes the last completed chunk. Each chunk starts from a freshly rebuilt neighbor list of the
+same capacity, so a resumed run repeats an uninterrupted one exactly.
 """
 from __future__ import annotations
 
@@ -110,7 +111,9 @@ _rebuild_jit = jax.jit(_rebuilt, static_argnums=0)
 
 
 def _state_from_snapshot(snap, like: st.State) -> st.State:
-    d = like.u.dtype  # time keeps its own dtype (float64 in every scene: float32 time drifts past t_end)
+    """The State of a snapshot, in ``like``'s dtypes; time keeps its own (float64 in every scene:
+    float32 time drifts past t_end)."""
+    d = like.u.dtype
     return st.State(jnp.asarray(snap["xi"], d), jnp.asarray(snap["zeta"], d), jnp.asarray(snap["u"], d),
                     jnp.asarray(snap["v"], d), jnp.asarray(snap["p"], d), jnp.asarray(snap["rho"], d),
                     jnp.asarray(snap.get("rho_target", np.zeros_like(snap["rho"])), d),
