@@ -245,8 +245,7 @@ def file_parameters(path, scene_name) -> dict:
         raise ValueError(f"--resume: {str(path)!r} holds a {run['scene']!r} run, not {scene_name!r}")
     if not has_snapshot:
         raise ValueError(f"--resume: {str(path)!r} holds no snapshot to continue from")
-    nonfinite = {"inf": float("inf"), "-inf": float("-inf"), "nan": float("nan")}  # as io.strict_json wrote them
-    return {k: nonfinite.get(v, v) if isinstance(v, str) else v for k, v in run["parameters"].items()}
+    return jio.from_strict_json(run["parameters"])
 
 
 def describe(name, scene, t_end) -> str:

@@ -65,6 +65,21 @@ def strict_json(value):
     return value
 
 
+NONFINITE = {"inf": float("inf"), "-inf": float("-inf"), "nan": float("nan")}
+
+
+def from_strict_json(value):
+    """The inverse of ``strict_json`` on its JSON: the strings "inf", "-inf", "nan" as floats again
+    (tuples come back as lists)."""
+    if isinstance(value, str):
+        return NONFINITE.get(value, value)
+    if isinstance(value, dict):
+        return {k: from_strict_json(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [from_strict_json(v) for v in value]
+    return value
+
+
 def create(path, scene_name: str, config: dict, units: str, version: str, gauges=()):
     """Creates (or truncates) an output file with its root attributes; gauges ((name, x), ...).
     ``config`` is stored as strict JSON (``strict_json``)."""

@@ -155,6 +155,13 @@ def test_cli_resume_takes_the_files_parameters_and_refuses_to_overwrite(uninterr
     assert io.read_snapshot(copy)["step"] == 240
 
 
+def test_strict_json_round_trips_nonfinite_floats():
+    value = {"a": float("inf"), "b": [1.0, float("-inf"), {"c": float("nan")}], "d": "inflow", "e": 2}
+    back = io.from_strict_json(json.loads(json.dumps(io.strict_json(value), allow_nan=False)))
+    assert back["a"] == float("inf") and back["b"][:2] == [1.0, float("-inf")] and np.isnan(back["b"][2]["c"])
+    assert back["d"] == "inflow" and back["e"] == 2
+
+
 def test_a_float32_runs_time_stays_float64_on_resume():
     """Time is float64 in every scene (float32 time drifts past t_end; resumed in float32, a run
     whose time rounded to float32(t_end) < t_end looped without a step): the snapshot's t keeps
