@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import sys
 import time
 from pathlib import Path
@@ -38,11 +39,16 @@ VARIANTS = {"fresh list, every slot": ("every", 1.0), "fresh list, compacted": (
 SMALL = ("fresh list, every slot", "grown 1.5x, compacted")  # the suite's smoke run
 
 
-def slots_for(rule: str, k: int, h_over_d0: float) -> int:
-    """Config.support_slots of a variant's ``rule`` for a K-slot list (the former rule:
-    ``support_sized.former``)."""
-    from support_sized import former
+def former(k: int, slots: int, h_over_d0: float) -> int:
+    """``operators.support_slots`` as it was before 2026-12-21: 0.75 x the list's K slots, never
+    fewer than the lattice floor (``slots`` > 0: that many), at most K."""
+    from jaxsph import operators as op
 
+    return min(k, slots) if slots > 0 else min(k, max(math.ceil(0.75 * k), op.lattice_support_slots(h_over_d0)))
+
+
+def slots_for(rule: str, k: int, h_over_d0: float) -> int:
+    """Config.support_slots of a variant's ``rule`` for a K-slot list (the former rule: ``former``)."""
     if rule == "0.75 K":
         return former(k, 0, h_over_d0)
     return {"every": EVERY, "support": 0}[rule]

@@ -300,23 +300,15 @@ def _two_variant_row(tmp_path, name):
     return row
 
 
-def _checked_variants(tmp_path, name, new, old, p_tol):
-    """``_two_variant_row`` of benchmarks/<name>.py with the checks every such comparison shares:
-    the variants ``new`` and ``old`` compiled apart (each its own compile), every step taken, the
-    PPE iterations within one, the pressures within ``p_tol`` of the largest, the same neighbor
-    rebuild. Returns (row, new's results, old's)."""
-    row = _two_variant_row(tmp_path, name)
-    a, b = row["variants"][new], row["variants"][old]
-    assert a["status"] == b["status"] == 0 and a["compile_s"] > 0.5 and b["compile_s"] > 0.5
-    assert abs(a["solve_iterations"] - b["solve_iterations"]) <= 1
-    assert row["max_pressure_difference"] <= p_tol * row["pressure_scale"] and row["same_rebuild"]
-    return row, a, b
-
-
 def test_materialize_benchmark_smoke(tmp_path):
     """benchmarks/materialize.py at tiny size: both variants compiled apart (each its own compile),
-    every step taken, the same PPE iterations and pressures to rounding, and the JSON written."""
-    row, on, _ = _checked_variants(tmp_path, "materialize", "on", "off", 1e-9)
+    every step taken, the PPE iterations within one, the same pressures to rounding and the same
+    neighbor rebuild, and the JSON written."""
+    row = _two_variant_row(tmp_path, "materialize")
+    on, off = row["variants"]["on"], row["variants"]["off"]
+    assert on["status"] == off["status"] == 0 and on["compile_s"] > 0.5 and off["compile_s"] > 0.5
+    assert abs(on["solve_iterations"] - off["solve_iterations"]) <= 1
+    assert row["max_pressure_difference"] <= 1e-9 * row["pressure_scale"] and row["same_rebuild"]
     assert row["step_ratio_best"] > 0 and on["rebuild_ms_best"] > 0
 
 
@@ -332,24 +324,10 @@ def test_profile_step_benchmark_smoke(tmp_path, bench):
     assert any(k.startswith("pressure.py:") for k in row["line"])
 
 
-def test_mg_coarsest_benchmark_smoke(tmp_path):
-    """benchmarks/mg_coarsest.py at tiny size: the coarsest level by the cells kept and by the
-    grid, compiled apart, every step taken, iterations within one of each other, pressures within
-    the solver's reach, JSON."""
-    _checked_variants(tmp_path, "mg_coarsest", "capacity", "grid", 1e-6)
 
 
-def test_support_sized_benchmark_smoke(tmp_path):
-    """benchmarks/support_sized.py at tiny size: the support slots by the lattice rule and by the
-    former 0.75 K, compiled apart, every step taken, the same iterations and pressures to rounding
-    (padding slots carry zeros), JSON."""
-    _checked_variants(tmp_path, "support_sized", "support", "0.75 K", 1e-9)
 
 
-def test_pack_bits_benchmark_smoke(tmp_path):
-    """benchmarks/pack_bits.py at tiny size: the pack by the rows' bits and by the former ranks
-    and scatter, compiled apart, every step taken, the same lists and pressures, JSON."""
-    _checked_variants(tmp_path, "pack_bits", "bits", "ranks", 1e-12)
 
 
 def test_neighbor_room_benchmark_smoke(tmp_path, bench):
