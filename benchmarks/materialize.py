@@ -48,17 +48,6 @@ def _setting(variant: str):
 
 MATERIALIZE = {v: ((lambda v=v: _setting(v)), (lambda c: c)) for v in VARIANTS}
 
-_ORIGINALS = {}  # (module, attribute) -> jaxsph's own value, kept while a variant replaces it
-
-
-def swap(name: str, replacement, *modules) -> None:
-    """A variant's setting (the next trace sees it): attribute ``name`` of each of ``modules`` set
-    to ``replacement``, or back to jaxsph's own (None); the PPE's vectors materialized."""
-    _setting("on")
-    for m in modules:
-        own = _ORIGINALS.setdefault((m.__name__, name), getattr(m, name))
-        setattr(m, name, own if replacement is None else replacement)
-
 
 def measure(make, develop: int, steps: int, rounds: int, variants: dict = MATERIALIZE) -> dict:
     """Two variants side by side on one scene: variants {name: (set-up before tracing, config ->

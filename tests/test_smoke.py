@@ -324,12 +324,6 @@ def test_profile_step_benchmark_smoke(tmp_path, bench):
     assert any(k.startswith("pressure.py:") for k in row["line"])
 
 
-
-
-
-
-
-
 def test_neighbor_room_benchmark_smoke(tmp_path, bench):
     """benchmarks/neighbor_room.py at tiny size: each room's list allocated and its chunk taken,
     the larger room a longer list with the same support slots and the same pressures to rounding."""
