@@ -156,6 +156,13 @@ VARIANTS = {  # name: (scene arguments); "model no more than a scene needs" pair
     "2nd-1st R=6 STILL_WATER, adaptive dt (no cap)": dict(rsin=6.0, adaptive_dt=True, dt=1.0, **jaxsph.STILL_WATER),
     "2nd-1st R=6 STILL_WATER + LONG_STEP, adaptive dt (no cap)": dict(rsin=6.0, adaptive_dt=True, dt=1.0,
                                                                      **jaxsph.STILL_WATER, **jaxsph.LONG_STEP),
+    # the kernel round in the physical frame (Config.kernel_frame), against the frame's, on a gentle and a steep bed
+    "2nd-1st R=6 STILL_WATER, physical kernel": dict(rsin=6.0, kernel_frame="physical", **jaxsph.STILL_WATER),
+    "2nd-1st R=20 STILL_WATER": dict(rsin=20.0, **jaxsph.STILL_WATER),
+    "2nd-1st R=20 STILL_WATER, physical kernel": dict(rsin=20.0, kernel_frame="physical", **jaxsph.STILL_WATER),
+    "2nd-1st R=20 STILL_WATER Jacobi PPE": dict(rsin=20.0, ppe_precond="jacobi", **jaxsph.STILL_WATER),
+    "2nd-1st R=20 STILL_WATER Jacobi PPE, physical kernel": dict(rsin=20.0, ppe_precond="jacobi",
+                                                                 kernel_frame="physical", **jaxsph.STILL_WATER),
 }
 
 

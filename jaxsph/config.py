@@ -26,6 +26,7 @@ WALL_VSTARS = ("gravity", "zero")  # the wall particles' predicted velocity in <
 SURFACE_DEPTHS = ("kernel", "half_spacing")  # the depth of the free-surface Dirichlet value (jaxsph.pressure)
 RELAXATION_TARGETS = ("lattice", "initial")  # the density the PPE's relaxation term aims at
 SURFACE_FRAMES = ("computational", "physical")  # where the free-surface flag's kernel ratio is read
+KERNEL_FRAMES = ("computational", "physical")  # where the kernel's distance is measured
 NORMAL_WALLS = ("all", "below")  # the wall ghosts the free-surface normal counts
 NEIGHBOR_BUILDS = ("packed", "jax-md")  # how a neighbor-list rebuild packs its pairs (jaxsph.neighbors)
 
@@ -125,7 +126,20 @@ class Config:
     free_surface_frame: "computational" (default) flags <rho>_i / rho0_ref < beta in the frame;
     "physical" first maps the ratio to the particle's physical distance from the surface
     (``pressure.physical_ratio``): under a steep bed the sheared frame otherwise flags second-row
-    particles and gives them a Dirichlet value a spacing too shallow.
+    particles and gives them a Dirichlet value a spacing too shallow (moot with kernel_frame
+    "physical", whose ratio is already the physical one).
+    kernel_frame: where the kernel's distance is measured. "computational" (default, the paper
+    §3.2): W(|r_ij|) with r_ij in (xi, zeta), a support round in the frame, which the physical
+    frame sees as a sheared ellipse (axes 2.86 and 0.35 x 2h at |h'| = 2.5; the transformed
+    Laplacian's metric 67:1 anisotropic on it). "physical": W of the physical distance, a support
+    round in (x, y), its gradient mapped to the frame by the chain rule (``operators.pairs``); the
+    corrected operators are still assembled on the frame's offsets, hence as exact in (xi, zeta),
+    and c_trans (eq. 17) maps them as before (scheme "2nd-1st" only: 0th-0th's operators assume a
+    round support in the frame). The neighbor search then reaches kernel_reach x 2h in the frame,
+    with kernel_slope the largest |h'| it must cover (the scenes set it from their bed, and lay
+    enough wall rows below it to fill the physical support, ``scenes.tank.bed_layers``); the
+    paper's tank at R = 20 cm stays still at d0 = 1.25 and 1 cm where the frame's kernel loses a
+    particle by 0.65 / 0.8 s (benchmarks/README.md "A kernel round in the physical frame").
     relaxation_target: the density the relaxation term of eq. (11) aims at, "lattice" (default,
     rho0_ref, the paper) or "initial" (each particle's kernel density of its first step, kept in
     State.rho_target): the scene's initial lattice is then at rest for the term, so the rows
@@ -268,6 +282,8 @@ class Config:
     wall_vstar: str = "zero"
     relaxation_target: str = "lattice"
     free_surface_frame: str = "computational"
+    kernel_frame: str = "computational"
+    kernel_slope: float = 0.0
     hydrostatic_split: bool = False
     normal_walls: str = "all"
     surface_cone: bool = False
@@ -352,6 +368,14 @@ class Config:
         if self.hydrostatic_split and self.scheme != "2nd-1st":
             raise ValueError("Config.hydrostatic_split needs a difference-form pressure gradient, "
                              f"scheme '2nd-1st'; got scheme {self.scheme!r}")
+        if self.kernel_frame not in KERNEL_FRAMES:
+            raise ValueError(f"Config.kernel_frame must be one of {KERNEL_FRAMES}, got {self.kernel_frame!r}")
+        if self.kernel_frame == "physical" and (self.scheme != "2nd-1st" or not self.transform):
+            raise ValueError("Config.kernel_frame 'physical' needs scheme '2nd-1st' with the transform (its "
+                             "corrected operators are exact whatever the kernel's shape; 0th-0th's are not), got "
+                             f"scheme={self.scheme!r}, transform={self.transform!r}")
+        if not (np.isfinite(self.kernel_slope) and self.kernel_slope >= 0):
+            raise ValueError(f"Config.kernel_slope must be a slope |h'| >= 0, got {self.kernel_slope!r}")
         if self.free_surface_frame not in SURFACE_FRAMES:
             raise ValueError(f"Config.free_surface_frame must be one of {SURFACE_FRAMES}, "
                              f"got {self.free_surface_frame!r}")
@@ -399,6 +423,18 @@ class Config:
     @property
     def h(self) -> float:
         return self.h_over_d0 * self.d0
+
+    @property
+    def kernel_reach(self) -> float:
+        """The computational-frame distance, in units of the support 2h, out to which the kernel
+        reaches: 1, or with ``kernel_frame`` "physical" the largest singular value of the map
+        d(x, y)/d(xi, zeta) = [[1, 0], [h', 1]] at |h'| = kernel_slope, (s + sqrt(s^2 + 4)) / 2
+        (2.86 at s = 2.51: the physical circle of radius 2h is an ellipse in the frame, of the
+        same area, det J = 1)."""
+        if self.kernel_frame != "physical":
+            return 1.0
+        s = float(self.kernel_slope)
+        return 0.5 * (s + float(np.sqrt(s * s + 4.0)))
 
     def to_json(self) -> str:
         return json.dumps(dataclasses.asdict(self))

@@ -92,7 +92,7 @@ def support_slots(k: int, slots: int, h_over_d0: float) -> int:
     return min(k, slots if slots > 0 else lattice_support_slots(h_over_d0))
 
 
-def compact(x, y, idx, h, slots: int):
+def compact(x, y, idx, h, slots: int, y_kernel=None):
     """(idx (N, slots), count (N,)): each row's pairs inside the kernel support 2h, moved to the
     front in list order (padding N after them), and how many there are before truncation.
 
@@ -103,8 +103,9 @@ def compact(x, y, idx, h, slots: int):
     ``count > slots`` means pairs were dropped (the caller flags an overflow).
     """
     mask = pair_mask(idx)
+    yk = y if y_kernel is None else y_kernel  # the kernel's distance: in the frame, or physical
     dx = jnp.where(mask, x[idx] - x[:, None], 0.0)
-    dy = jnp.where(mask, y[idx] - y[:, None], 0.0)
+    dy = jnp.where(mask, yk[idx] - yk[:, None], 0.0)
     inside = mask & (dx * dx + dy * dy < (kernels.SUPPORT * h) ** 2)
     if slots >= idx.shape[1]:
         return jnp.where(inside, idx, idx.shape[0]), jnp.sum(inside, axis=1)
@@ -113,26 +114,42 @@ def compact(x, y, idx, h, slots: int):
     return pack(idx, inside, slots)
 
 
-def pairs(x, y, volume, idx, h, slots: int | None = None) -> Pairs:
+def pairs(x, y, volume, idx, h, slots: int | None = None, y_kernel=None, hp=None) -> Pairs:
     """Per-pair geometry for positions x, y (N,) [length], volumes (N,), Dense idx (N, K).
 
     With ``slots`` (static), only the pairs inside the kernel support are kept, compacted into
     (N, slots) (``compact``); ``count`` is then taken before truncation, so ``count > slots``
-    (``dropped``) tells that some were lost."""
+    (``dropped``) tells that some were lost.
+
+    With ``y_kernel`` (N,) and ``hp`` (N,) (``Config.kernel_frame`` "physical"): x, y are the
+    frame's (xi, zeta), and the kernel is round in the physical frame, W(|r_ij|_phys) with r_ij
+    physical = (dxi_ij, y_kernel_j - y_kernel_i); its gradient with respect to (xi_i, zeta_i) is
+    the chain rule's A_i^T grad_x w_ij, A = d(x, y)/d(xi, zeta) = [[1, 0], [h'_i, 1]]. dx, dy and
+    r stay the frame's offsets, which the corrected operators' moments use, so that they are
+    exact in (xi, zeta) as before: only their weights change."""
     if slots is not None:
-        idx, count = compact(x, y, idx, h, slots)
+        idx, count = compact(x, y, idx, h, slots, y_kernel)
     mask = pair_mask(idx)
     dx = jnp.where(mask, x[idx] - x[:, None], 0.0)
     dy = jnp.where(mask, y[idx] - y[:, None], 0.0)
     r2 = dx * dx + dy * dy
     safe = mask & (r2 > 0)
     r = jnp.sqrt(jnp.where(safe, r2, 1.0))
-    w = jnp.where(mask, kernels.w(jnp.where(safe, r, 0.0), h), 0.0)  # coincident pairs: W(0)
-    f = jnp.where(mask, -kernels.dw_over_r(r, h), 0.0)
+    if y_kernel is None:
+        rk, rk2, dyk = r, r2, dy
+    else:
+        dyk = jnp.where(mask, y_kernel[idx] - y_kernel[:, None], 0.0)
+        rk2 = dx * dx + dyk * dyk
+        rk = jnp.sqrt(jnp.where(mask & (rk2 > 0), rk2, 1.0))
+    w = jnp.where(mask, kernels.w(jnp.where(mask & (rk2 > 0), rk, 0.0), h), 0.0)  # coincident pairs: W(0)
+    f = jnp.where(mask, -kernels.dw_over_r(rk, h), 0.0)
+    gx, gy = f * dx, f * dyk
+    if y_kernel is not None:
+        gx = gx + hp[:, None] * gy  # A_i^T: d y_i / d xi_i = h'_i
     vol = jnp.where(mask, volume[idx], 0.0)
     if slots is None:  # neighbors inside the kernel support (the list also holds the skin's pairs)
-        count = jnp.sum(mask & (r2 < (kernels.SUPPORT * h) ** 2), axis=1)
-    return Pairs(idx, mask, dx, dy, r, w, f * dx, f * dy, vol, count)
+        count = jnp.sum(mask & (rk2 < (kernels.SUPPORT * h) ** 2), axis=1)
+    return Pairs(idx, mask, dx, dy, r, w, gx, gy, vol, count)
 
 
 def dropped(p: Pairs):

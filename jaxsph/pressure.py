@@ -135,7 +135,7 @@ def covered(pr: Pairs, m, hp, fluid, y_phys, d0, cone=0.7071):
 
 
 def surface_pressure(m, hp, free_surface, *, rho0, gravity, d0, h, depth="half_spacing", ratio=None,
-                     beta=None):
+                     beta=None, physical_kernel=False):
     """p_s = rho0 g max(n_y, 0) delta where ``free_surface`` (N,) is set (0 elsewhere).
 
     n: the physical outward normal from the missing support m = -sum_j V_j grad_w_ij ((N,) x 2,
@@ -155,7 +155,8 @@ def surface_pressure(m, hp, free_surface, *, rho0, gravity, d0, h, depth="half_s
     kernel sees the second row at 1 / sqrt(1 + h'^2) of its depth and flags it, and d0 / 2 then
     sets it a spacing too shallow (the paper's tank, R = 10 cm, d0 = 1.25 cm: 18 such particles
     clear of the walls, p_s 1.08-1.11 rho0 g d0 low); the kernel depth is 0.30-0.34 low there (the
-    staircase tilts the estimated normal, which scales the value by n_y).
+    staircase tilts the estimated normal, which scales the value by n_y). With ``physical_kernel``
+    (``Config.kernel_frame`` "physical") the kernel depth is already physical: n_y times it.
     """
     if depth not in SURFACE_DEPTHS:
         raise ValueError(f"surface_pressure: depth must be one of {SURFACE_DEPTHS}, got {depth!r}")
@@ -166,7 +167,10 @@ def surface_pressure(m, hp, free_surface, *, rho0, gravity, d0, h, depth="half_s
     value = jnp.maximum(n_y, 0.0) * 0.5 * d0
     if depth == "kernel":
         # n_y delta = n_y d_c / |J^-T n_c| = m_z |m| d_c / |J^-T m|^2, floored as above
-        vertical = mz * jnp.sqrt(mx**2 + mz**2 + floor2) / (mx_phys**2 + my_phys**2 + floor2)
+        if physical_kernel:
+            vertical = n_y
+        else:
+            vertical = mz * jnp.sqrt(mx**2 + mz**2 + floor2) / (mx_phys**2 + my_phys**2 + floor2)
         d_c = jnp.maximum(kernel_depth(jnp.minimum(ratio, beta), h), 0.0)
         value = jnp.maximum(value, jnp.maximum(vertical, 0.0) * d_c)
     return jnp.where(free_surface, rho0 * gravity * value, 0.0)

@@ -43,7 +43,7 @@ from .neighbors import NeighborSearch, overflowed, pair_mask
 def search_for(config: Config) -> NeighborSearch:
     """The neighbor search a configuration implies (cutoff 2h, skin in units of d0, spare capacity
     ``Config.neighbor_room``)."""
-    return NeighborSearch(config.box_lower, config.box_upper, kernels.SUPPORT * config.h,
+    return NeighborSearch(config.box_lower, config.box_upper, kernels.SUPPORT * config.h * config.kernel_reach,
                           skin=config.skin * config.d0, capacity_multiplier=config.neighbor_room,
                           packed=config.neighbor_build == "packed")
 
@@ -72,7 +72,7 @@ def _grid(lower, upper, d0, reach) -> mg.Grid:
 def multigrid_cells(config: Config) -> mg.Grid:
     """The multigrid cell hierarchy of a configuration (box, d0, the neighbor list's reach; the
     levels' capacities ``Config.multigrid_capacity``)."""
-    reach = kernels.SUPPORT * config.h + config.skin * config.d0
+    reach = kernels.SUPPORT * config.h * config.kernel_reach + config.skin * config.d0
     g = _grid(tuple(config.box_lower), tuple(config.box_upper), config.d0, reach)
     if config.multigrid_capacity and len(config.multigrid_capacity) != len(g.shapes):
         raise ValueError(f"Config.multigrid_capacity must give one capacity per multigrid level ({len(g.shapes)} "
@@ -177,7 +177,15 @@ def make_step(config: Config):
         fluid = s.kind == st.FLUID
         n = s.xi.shape[0]
         vol = jnp.full(n, vol0, dtype)
-        pr = op.pairs(s.xi, s.zeta, vol, nbrs.idx, jnp.asarray(h, dtype), slots=pair_slots(config, nbrs))
+        if config.transform:
+            hp, hpp = b.dh(s.xi), b.d2h(s.xi)
+            y_phys = co.to_physical(s.xi, s.zeta, b)[1]
+        else:
+            hp = jnp.zeros_like(s.xi)
+            y_phys = s.zeta
+        physical_kernel = config.kernel_frame == "physical"  # the kernel round in (x, y), not (xi, zeta)
+        pr = op.pairs(s.xi, s.zeta, vol, nbrs.idx, jnp.asarray(h, dtype), slots=pair_slots(config, nbrs),
+                      y_kernel=y_phys if physical_kernel else None, hp=hp if physical_kernel else None)
         corr = op.corrected_kernel_gradient(pr, **guard)
         grad1 = op.first_order_gradient_stencil(pr, corr)
         if config.scheme == "2nd-1st":
@@ -185,13 +193,9 @@ def make_step(config: Config):
         else:
             second = op.espanol_revenga_stencil(pr)
         if config.transform:
-            hp, hpp = b.dh(s.xi), b.d2h(s.xi)
             lap = co.laplacian_stencil(second, grad1, hp, hpp)
-            y_phys = co.to_physical(s.xi, s.zeta, b)[1]
         else:
-            hp = jnp.zeros_like(s.xi)
             lap = op.Stencil(pr.idx, second.coef[..., :1] + second.coef[..., 1:2])
-            y_phys = s.zeta
 
         # time step: fixed, or adaptive from Courant, viscous and force limits (METHOD.md §9)
         if config.adaptive_dt:
@@ -209,7 +213,7 @@ def make_step(config: Config):
             dry = ~fluid[pr.idx] & (y_phys[pr.idx] > y_phys[:, None])
             m_n = op.missing_support(pr._replace(vol=jnp.where(dry, 0.0, pr.vol)))
         ratio = rho / rho0_ref  # the free-surface flag's measure (Config.free_surface_frame)
-        if config.transform and config.free_surface_frame == "physical":
+        if config.transform and config.free_surface_frame == "physical" and not physical_kernel:
             ratio = pressure.physical_ratio(m_all, hp, ratio, h)
         if config.surface_cone:  # a particle with fluid ahead of its normal is not at the surface
             ratio = jnp.where(pressure.covered(pr, m_n, hp, fluid, y_phys, d0), jnp.maximum(ratio, 1.0), ratio)
@@ -234,7 +238,7 @@ def make_step(config: Config):
         if config.surface_offset:
             p_surf = pressure.surface_pressure(m_n, hp, free, rho0=rho0, gravity=params.gravity, d0=d0, h=h,
                                                depth=config.surface_depth, ratio=rho / rho0_ref,
-                                               beta=config.free_surface_beta)
+                                               beta=config.free_surface_beta, physical_kernel=physical_kernel)
         target = relaxation_target(config, s.rho_target, rho, rho0_ref)
         ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=target,
                                 alpha=params.alpha, dt=dt, gravity=params.gravity, p_surface=p_surf,

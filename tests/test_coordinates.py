@@ -103,3 +103,61 @@ def test_transformed_laplacian_of_general_field(report):
     assert errs[-1] < 0.02 * (a * a + bb * bb)
     report(f"T6 R=10: SPH(2) c_trans Laplacian RMS {', '.join(f'{e:.3g}' for e in errs)} (order {order:.2f}); "
            f"Espanol-Revenga {', '.join(f'{e:.3g}' for e in errs_es)} (order {acc.fitted_order(D0S, errs_es):.2f})")
+
+
+def test_physical_kernel_keeps_the_frame_operators_exact_and_its_support_round():
+    """Config.kernel_frame "physical" (operators.pairs with y_kernel, hp): over a steep parabola
+    (|h'| up to 2.4) each particle's pairs are exactly those within 2h physically (a list of the
+    frame's reach 1 misses some), W is the physical distance's, the uncorrected kernel gradient
+    is the derivative of that W in (xi_i, zeta_i) (the chain rule's A^T, against autodiff), and SPH(2) stays exact on quadratics in (xi, zeta): the hydrostatic
+    pressure's transformed Laplacian vanishes to round-off."""
+    from jaxsph import kernels
+    from jaxsph import operators as op
+
+    c, d0, h = 0.12, 1.0, acc.H_OVER_D0
+    b = bm.Polynomial(jnp.array([0.0, 0.0, c]))
+    xi, zeta, vol = acc.jittered_lattice(20, 20, d0, 0.2, seed=5, origin=(-10.0, 0.0))
+    hp_np = 2 * c * xi
+    s = np.abs(hp_np).max()
+    reach = 0.5 * (s + np.sqrt(s * s + 4))
+    assert s > 2.3 and reach > 2.6
+    y = zeta + c * xi**2
+    nbrs = op.cloud_neighbors(np.stack([xi, zeta], -1), h * reach * 1.01)[1]
+    short = acc.lattice_neighbors(xi, zeta, h)  # the frame's own reach
+    args = dict(y_kernel=jnp.asarray(y), hp=jnp.asarray(hp_np))
+    pr = op.pairs(jnp.asarray(xi), jnp.asarray(zeta), jnp.asarray(vol), nbrs.idx, h, **args)
+    pr_short = op.pairs(jnp.asarray(xi), jnp.asarray(zeta), jnp.asarray(vol), short.idx, h, **args)
+    dist = np.hypot(xi[None, :] - xi[:, None], y[None, :] - y[:, None])
+    brute = np.sum((dist < 2 * h) & (dist > 0), 1)
+    np.testing.assert_array_equal(np.asarray(pr.count), brute)
+    assert np.sum(np.asarray(pr_short.count) < brute) > 20
+    idx, mask = np.asarray(pr.idx), np.asarray(pr.mask)
+    rows = np.nonzero(mask)[0]
+    d_pair = dist[rows, idx[mask]]
+    np.testing.assert_allclose(np.asarray(pr.w)[mask], np.asarray(kernels.w(jnp.asarray(d_pair), h)), rtol=1e-9, atol=1e-14)
+
+    # grad_w_ij is the derivative of W(|x(xi_j, zeta_j) - x(xi_i, zeta_i)|) in (xi_i, zeta_i) (autodiff)
+    def w_of(ci, cj):
+        xi_, yi_ = ci[0], ci[1] + c * ci[0] ** 2
+        return kernels.w(jnp.hypot(cj[0] - xi_, cj[1] + c * cj[0] ** 2 - yi_), h)
+
+    dw = jax.vmap(jax.grad(w_of))(jnp.stack([xi[rows], zeta[rows]], -1), jnp.stack([xi[idx[mask]], zeta[idx[mask]]], -1))
+    far = d_pair > 1e-6
+    np.testing.assert_allclose(np.asarray(pr.gx)[mask][far], np.asarray(dw[:, 0])[far], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(np.asarray(pr.gy)[mask][far], np.asarray(dw[:, 1])[far], rtol=1e-9, atol=1e-12)
+    assert np.abs(hp_np[rows]).max() > 2.3
+
+    corr = op.corrected_kernel_gradient(pr)
+    sph2 = op.sph2(pr, corr)
+    ok = np.asarray(sph2.ok)
+    assert ok.mean() >= 0.98  # (the cloud's corners)
+    phi = 1.3 * xi**2 - 0.7 * xi * zeta + 2.1 * zeta**2 + 0.4 * xi - 1.1 * zeta
+    d2 = np.asarray(sph2.second(jnp.asarray(phi)))[ok]
+    np.testing.assert_allclose(d2, np.broadcast_to([2.6, 4.2, -0.7], d2.shape), atol=1e-9)
+    g1 = np.asarray(op.first_order_gradient_stencil(pr, corr)(jnp.asarray(0.4 * xi - 1.1 * zeta)))
+    np.testing.assert_allclose(g1[np.asarray(corr.ok)], np.broadcast_to([0.4, -1.1], g1[np.asarray(corr.ok)].shape),
+                               atol=1e-10)
+    p = RHO * G * (H - y)
+    hp, hpp = b.dh(jnp.asarray(xi)), b.d2h(jnp.asarray(xi))
+    lap = np.asarray(co.physical_laplacian(sph2.second(jnp.asarray(p)), sph2.gradient(jnp.asarray(p)), hp, hpp))
+    assert np.abs(lap[ok]).max() / (RHO * G) <= 1e-8

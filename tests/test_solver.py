@@ -114,6 +114,10 @@ def test_both_schemes_run(report):
     (dict(ds_mode="spring"), "ds_mode must be one of"),
     (dict(transform=False), "a curved bed needs the transformation"),
     (dict(h_over_d0=1.6), "reaches past the 3 wall layers"),
+    (dict(kernel_frame="metric"), "kernel_frame must be one of"),
+    (dict(kernel_frame="physical", scheme="0th-0th"), "kernel_frame 'physical' needs scheme '2nd-1st'"),
+    (dict(kernel_frame="physical", kernel_slope=0.5), r"kernel_slope = 0.5 is below the bed's largest \|h'\|"),
+    (dict(kernel_slope=-1.0), "kernel_slope must be a slope"),
 ])
 def test_bad_scene_parameters(kw, match):
     with pytest.raises(ValueError, match=match):
@@ -301,6 +305,29 @@ def test_surface_cone_keeps_second_rows_unflagged_under_a_very_steep_bed():
         out[cone] = (int((flagged & ~top).sum()), int((flagged & top).sum()))
     assert out[False][0] >= 5 and out[True][0] == 0, out
     assert out[True][1] == top.sum(), (out, top.sum())
+
+
+def test_physical_kernel_holds_a_bed_the_frame_kernel_cannot():
+    """R = 24 cm (|h'| up to 3.0), d0 = 2.5 cm, STILL_WATER, 40 steps (0.02 s). With the frame's
+    kernel a fluid particle crosses the bed within the first 0.013 s (measured; its support, round
+    in (xi, zeta), is a sliver 0.3 x 2h wide physically); with kernel_frame "physical" (the scene
+    sets kernel_slope 3.05 and 8 wall rows below the bed) the tank stays still (measured over 1 s:
+    L2 0.07-0.09 %, the fastest particle below 1.1 cm/s; benchmarks/README.md "A kernel round in
+    the physical frame")."""
+    sc = {f: scenes.hydrostatic(rsin=24.0, d0=2.5, kernel_frame=f, **jaxsph.STILL_WATER)
+          for f in ("computational", "physical")}
+    cfg = sc["physical"].config
+    assert abs(cfg.kernel_slope - 1.01 * 24 * 2 * np.pi / 50) < 1e-3 and cfg.kernel_reach > 3.3
+    assert np.min(np.asarray(sc["physical"].state.zeta)) == pytest.approx(-7.5 * 2.5)  # 8 rows below
+    assert np.min(np.asarray(sc["computational"].state.zeta)) == pytest.approx(-2.5 * 2.5)
+    frame, _ = run_steps(sc["computational"], n=40, chunk=40)
+    assert int(frame.status) & jaxsph.state.WALL_PENETRATION
+    s, info = run_steps(sc["physical"], n=40, chunk=40)
+    assert int(s.status) == 0
+    e = errors(sc["physical"], s)
+    assert e["l2"] < 0.003, e
+    fluid = np.asarray(s.kind) == 0
+    assert np.max(np.hypot(np.asarray(s.u), np.asarray(s.v))[fluid]) < 2.0
 
 
 def test_reprojection_holds_a_still_tank_at_the_force_limit():

@@ -8,7 +8,7 @@ import numpy as np
 from .. import bathymetry as bm
 from ..config import SCHEMES, Params, check_params
 from . import Scene
-from .tank import check_multiple, check_positive, column_particles, state_over, tank_config
+from .tank import check_multiple, check_positive, column_particles, state_over, tank_config, bed_layers, with_kernel_slope
 
 PARAMETERS = (
     ("rsin", 6.0, "bottom amplitude R [cm]: bed y = -R sin(2 pi x / 50 cm) (eq. 29)"),
@@ -66,11 +66,13 @@ def hydrostatic(rsin=6.0, d0=0.5, scheme="2nd-1st", dt=None, alpha=1e-2, nu=9.8e
     check_positive("t_end", t_end)
     check_positive("output_interval", output_interval)
     wall_top = depth + abs(rsin) + LAYERS * d0
-    config = tank_config(width, wall_top, d0, LAYERS, scheme=scheme, transform=(rsin != 0) if transform is None else bool(transform), dtype=dtype,
+    below = bed_layers(LAYERS, d0, bed, width, config_overrides)
+    config = tank_config(width, wall_top, d0, LAYERS, bed_layers=below, scheme=scheme, transform=(rsin != 0) if transform is None else bool(transform), dtype=dtype,
                          ppe_solver=ppe_solver, xsph=xsph, dynamic_stabilizer=dynamic_stabilizer,
                          shifting=shifting, adaptive_dt=adaptive_dt, **config_overrides)
+    config = with_kernel_slope(config, bed)
     surface = lambda x: depth + 0.0 * x
-    xi, zeta, kind = column_particles(width, wall_top, d0, LAYERS, surface, bed)
+    xi, zeta, kind = column_particles(width, wall_top, d0, LAYERS, surface, bed, bed_layers=below)
     state, state_for = state_over(xi, zeta, kind, surface, bed, dtype)
     args = dict(rsin=rsin, d0=d0, scheme=scheme, dt=dt, alpha=alpha, nu=nu, g=g, rho0=rho0, width=width,
                 depth=depth, t_end=t_end, output_interval=output_interval, dtype=dtype, ppe_solver=ppe_solver,

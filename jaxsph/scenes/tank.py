@@ -6,6 +6,8 @@ the curved bed exactly in physical space.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import jax.numpy as jnp
 import numpy as np
 
@@ -13,19 +15,20 @@ from ..config import Config
 from ..state import FLUID, WALL, State
 
 
-def tank_particles(width, wall_top, d0, layers, fluid_mask_fn):
+def tank_particles(width, wall_top, d0, layers, fluid_mask_fn, bed_layers=None):
     """Lattice particles of a closed tank in (xi, zeta).
 
     Args:
       width: inner width [length] (a multiple of d0); wall_top: side-wall top in zeta [length];
       d0: spacing; layers: wall layers (>= ceil(2h/d0)); fluid_mask_fn(xi, zeta) -> bool (M,)
-      choosing the fluid among inner lattice sites.
+      choosing the fluid among inner lattice sites; bed_layers: rows below zeta = 0 (default
+      ``layers``; ``bed_layers``).
     Returns (xi, zeta, kind) NumPy arrays.
     """
     nx = int(round(width / d0))
     nz = int(np.ceil(wall_top / d0))
     i = np.arange(-layers, nx + layers)
-    j = np.arange(-layers, nz)
+    j = np.arange(-(layers if bed_layers is None else bed_layers), nz)
     I, J = np.meshgrid(i, j, indexing="ij")
     xi, zeta = (I.ravel() + 0.5) * d0, (J.ravel() + 0.5) * d0
     inner = (I.ravel() >= 0) & (I.ravel() < nx) & (J.ravel() >= 0)
@@ -36,7 +39,7 @@ def tank_particles(width, wall_top, d0, layers, fluid_mask_fn):
     return xi[keep], zeta[keep], kind.astype(np.int32)
 
 
-def column_particles(width, wall_top, d0, layers, surface_fn, bathymetry, stretch=True):
+def column_particles(width, wall_top, d0, layers, surface_fn, bathymetry, stretch=True, bed_layers=None):
     """A closed tank whose lattice columns are filled up to a physical surface.
 
     Column c (centre xi_c) holds n_c = round(depth_c / d0) fluid particles, depth_c =
@@ -55,7 +58,8 @@ def column_particles(width, wall_top, d0, layers, surface_fn, bathymetry, stretc
     depth = np.asarray(surface_fn(xc), float) - np.asarray(bathymetry.h(jnp.asarray(xc)))
     n_col = np.maximum(np.floor(depth / d0 + 0.5 + 1e-9), 0)
     column_of = lambda x: np.clip((x / d0).astype(int), 0, n_col.size - 1)
-    xi, zeta, kind = tank_particles(width, wall_top, d0, layers, lambda x, z: z < d0 * n_col[column_of(x)])
+    xi, zeta, kind = tank_particles(width, wall_top, d0, layers, lambda x, z: z < d0 * n_col[column_of(x)],
+                                    bed_layers)
     if not stretch:
         return xi, zeta, kind
     f = kind == FLUID
@@ -87,17 +91,51 @@ def state_over(xi, zeta, kind, surface_fn, bathymetry, dtype):
     return base, state_for
 
 
-def tank_config(width, wall_top, d0, layers, headroom=None, **kw) -> Config:
+def tank_config(width, wall_top, d0, layers, headroom=None, bed_layers=None, **kw) -> Config:
     """Config of a closed tank; the search box reaches ``headroom`` above the wall tops
-    (default 4 (layers + 2) d0): a particle thrown higher stops the run."""
+    (default 4 (layers + 2) d0): a particle thrown higher stops the run, and (bed_layers + 2) d0
+    below zeta = 0 (bed_layers: default ``layers``)."""
     h_over_d0 = kw.get("h_over_d0", Config.__dataclass_fields__["h_over_d0"].default)
     if np.isfinite(h_over_d0) and np.ceil(2 * h_over_d0 - 1e-9) > layers:
         raise ValueError(f"h_over_d0 = {h_over_d0}: the kernel support 2h reaches past the {layers} wall layers "
                          f"(allowed: h_over_d0 <= {layers / 2})")
     margin = (layers + 2) * d0
     headroom = 4 * margin if headroom is None else headroom
-    return Config(d0=d0, box_lower=(-margin, -margin), box_upper=(width + margin, wall_top + headroom),
+    below = margin if bed_layers is None else (bed_layers + 2) * d0
+    return Config(d0=d0, box_lower=(-margin, -below), box_upper=(width + margin, wall_top + headroom),
                   walls=(0.0, width, 0.0), **kw)
+
+
+def bed_layers(layers, d0, bathymetry, width, overrides) -> int:
+    """Wall rows below the bed: ``layers``, or with ``kernel_frame`` "physical" in ``overrides`` (a
+    scene's Config keywords) ceil(2h sqrt(1 + s^2) / d0), s the bed's largest |h'|: the depth below
+    a sloping bed, measured vertically (along zeta), that a physical kernel circle of radius 2h
+    around a particle on the bed reaches (at R = 20 cm in the paper's tank, 7 rows at h = 1.2 d0)."""
+    if overrides.get("kernel_frame", "computational") != "physical":
+        return layers
+    h_over_d0 = overrides.get("h_over_d0", Config.__dataclass_fields__["h_over_d0"].default)
+    margin = (layers + 2) * d0
+    x = np.arange(-margin, width + margin + d0 / 8, d0 / 8)
+    s = float(np.max(np.abs(np.asarray(bathymetry.dh(jnp.asarray(x))))))
+    return max(layers, int(np.ceil(2 * h_over_d0 * np.sqrt(1 + s * s) - 1e-9)))
+
+
+def with_kernel_slope(config: Config, bathymetry) -> Config:
+    """``config`` with ``kernel_slope`` set to the bed's largest |h'| over the search box (sampled
+    at d0 / 8, x 1.01) where ``kernel_frame`` is "physical" and it is 0; ValueError where it was
+    given below that (the neighbor search would miss pairs of the physical support: by the mean
+    value theorem a pair 2h apart is at most (s + sqrt(s^2 + 4)) h apart in the frame, s the
+    largest |h'| between them)."""
+    if config.kernel_frame != "physical":
+        return config
+    x = np.arange(config.box_lower[0], config.box_upper[0] + config.d0 / 8, config.d0 / 8)
+    slope = 1.01 * float(np.max(np.abs(np.asarray(bathymetry.dh(jnp.asarray(x))))))
+    if config.kernel_slope == 0.0:
+        return dataclasses.replace(config, kernel_slope=slope)
+    if config.kernel_slope < slope * (1 - 1e-9):
+        raise ValueError(f"kernel_slope = {config.kernel_slope} is below the bed's largest |h'| x 1.01 = {slope:.4g}: "
+                         "the neighbor search would miss pairs of the physical kernel (0 sets it from the bed)")
+    return config
 
 
 def initial_state(xi, zeta, kind, dtype) -> State:
