@@ -3,7 +3,8 @@
 One step (paper §2-4, corrected as in METHOD.md):
   1. neighbor list update in (xi, zeta) (reused through the skin); the pairs inside the kernel
      support compacted into Config.support_slots slots
-  2. geometry: W, grad_w, first-order correction (eq. 21), SPH(2) (eqs. 24-27) or
+  2. geometry: W, grad_w (of the frame's distance, or with Config.kernel_frame "physical" of the
+     physical one, mapped to the frame by the chain rule), first-order correction (eq. 21), SPH(2) (eqs. 24-27) or
      Espanol-Revenga (eq. 23) stencils, the transformed Laplacian c_trans . D^ (eq. 17)
   3. <rho>_i and free-surface flags (<rho>_i < beta rho0_ref)
   4. predictor v* = v + dt (nu c_trans . D^ v + g)                       (eqs. 8, 19);
