@@ -370,10 +370,9 @@ class Config:
                              f"scheme '2nd-1st'; got scheme {self.scheme!r}")
         if self.kernel_frame not in KERNEL_FRAMES:
             raise ValueError(f"Config.kernel_frame must be one of {KERNEL_FRAMES}, got {self.kernel_frame!r}")
-        if self.kernel_frame == "physical" and (self.scheme != "2nd-1st" or not self.transform):
-            raise ValueError("Config.kernel_frame 'physical' needs scheme '2nd-1st' with the transform (its "
-                             "corrected operators are exact whatever the kernel's shape; 0th-0th's are not), got "
-                             f"scheme={self.scheme!r}, transform={self.transform!r}")
+        if self.kernel_frame == "physical" and self.scheme != "2nd-1st":
+            raise ValueError("Config.kernel_frame 'physical' needs scheme '2nd-1st' (its corrected operators are "
+                             f"exact whatever the kernel's shape; 0th-0th's are not), got scheme={self.scheme!r}")
         if not (np.isfinite(self.kernel_slope) and self.kernel_slope >= 0):
             raise ValueError(f"Config.kernel_slope must be a slope |h'| >= 0, got {self.kernel_slope!r}")
         if self.free_surface_frame not in SURFACE_FRAMES:
@@ -431,7 +430,7 @@ class Config:
         d(x, y)/d(xi, zeta) = [[1, 0], [h', 1]] at |h'| = kernel_slope, (s + sqrt(s^2 + 4)) / 2
         (2.86 at s = 2.51: the physical circle of radius 2h is an ellipse in the frame, of the
         same area, det J = 1)."""
-        if self.kernel_frame != "physical":
+        if self.kernel_frame != "physical" or not self.transform:  # (without the transform the frames coincide)
             return 1.0
         s = float(self.kernel_slope)
         return 0.5 * (s + float(np.sqrt(s * s + 4.0)))

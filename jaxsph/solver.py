@@ -184,7 +184,7 @@ def make_step(config: Config):
         else:
             hp = jnp.zeros_like(s.xi)
             y_phys = s.zeta
-        physical_kernel = config.kernel_frame == "physical"  # the kernel round in (x, y), not (xi, zeta)
+        physical_kernel = config.transform and config.kernel_frame == "physical"  # round in (x, y), not (xi, zeta)
         pr = op.pairs(s.xi, s.zeta, vol, nbrs.idx, jnp.asarray(h, dtype), slots=pair_slots(config, nbrs),
                       y_kernel=y_phys if physical_kernel else None, hp=hp if physical_kernel else None)
         corr = op.corrected_kernel_gradient(pr, **guard)

@@ -126,7 +126,7 @@ def with_kernel_slope(config: Config, bathymetry) -> Config:
     given below that (the neighbor search would miss pairs of the physical support: by the mean
     value theorem a pair 2h apart is at most (s + sqrt(s^2 + 4)) h apart in the frame, s the
     largest |h'| between them)."""
-    if config.kernel_frame != "physical":
+    if config.kernel_frame != "physical" or not config.transform:
         return config
     x = np.arange(config.box_lower[0], config.box_upper[0] + config.d0 / 8, config.d0 / 8)
     slope = 1.01 * float(np.max(np.abs(np.asarray(bathymetry.dh(jnp.asarray(x))))))
