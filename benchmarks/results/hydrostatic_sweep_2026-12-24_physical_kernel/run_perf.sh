@@ -2,7 +2,7 @@
 # The step's cost with the kernel round in the physical frame against the frame's kernel, d0 = 1 cm
 # (2,500 fluid particles), STILL_WATER, R = 6 and 20 cm (and at R = 20 with Jacobi, to separate the
 # multigrid's wider level-1 stencils), one warm process, nothing else running; then the d0 = 0.5 cm batch.
-SNAP=/work/jaxsph_runs/s42/snap
+SNAP=${SNAP:-/work/jaxsph_runs/s42/snap}  # a worktree of commit cd2799d
 RUNS=/work/jaxsph_runs/s42
 cd $SNAP
 PYTHONPATH=$SNAP /work/main/.venv/bin/python benchmarks/hydrostatic.py perf --d0 1.0 --steps 50 --tag kernel_frame \
