@@ -138,8 +138,9 @@ class Config:
     round support in the frame). The neighbor search then reaches kernel_reach x 2h in the frame,
     with kernel_slope the largest |h'| it must cover (the scenes set it from their bed, and lay
     enough wall rows below it to fill the physical support, ``scenes.tank.bed_layers``); the
-    paper's tank at R = 20 cm stays still at d0 = 1.25 and 1 cm where the frame's kernel loses a
-    particle by 0.65 / 0.8 s (benchmarks/README.md "A kernel round in the physical frame").
+    paper's tank at R = 20 cm stays still over 1 s at d0 = 1.25, 1 and 0.5 cm where the frame's
+    kernel loses a particle by 0.65 / 0.8 / 0.2 s, but over 10 s at d0 = 1.25 cm a surface mode by
+    the wall still grows, at 8.3 s (benchmarks/README.md "A kernel round in the physical frame").
     relaxation_target: the density the relaxation term of eq. (11) aims at, "lattice" (default,
     rho0_ref, the paper) or "initial" (each particle's kernel density of its first step, kept in
     State.rho_target): the scene's initial lattice is then at rest for the term, so the rows

@@ -53,10 +53,20 @@ def test_long_step_study_smoke(tmp_path, bench):
     assert row["n_fluid"] == 25 and len(row["leading"]) == 6 and row["leading"][0]["abs"] > 0
 
 
-def test_ppe_tolerance_benchmark_smoke(tmp_path, bench):
+def test_ppe_tolerance_benchmark_smoke(tmp_path):
     """benchmarks/ppe_tolerance.py at its smoke size; a tolerance looser than Config.ppe_accept runs
-    (it used to stop every run at its first step: the status compared with ppe_accept alone)."""
-    r = bench("ppe_tolerance.py", "--small", "--tols", "1e-8", "1e-4", "--work", tmp_path / "work", "--results", tmp_path)
+    (it used to stop every run at its first step: the status compared with ppe_accept alone).
+
+    A fresh process (2026-12-24): run inside a worker of the whole suite, two suites in a row aborted
+    the worker in JAX's compilation-cache write of this script's tank run ("Fatal Python error:
+    Aborted", compilation_cache.put_executable_and_time); alone it passes (cause not found)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parent.parent / "benchmarks" / "ppe_tolerance.py"
+    r = subprocess.run([sys.executable, str(script), "--small", "--tols", "1e-8", "1e-4", "--work",
+                        str(tmp_path / "work"), "--results", str(tmp_path)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
     out = json.loads((tmp_path / "ppe_tolerance_small.json").read_text())
     speed = {row["tol"]: row for row in out["speed"]["rows"]}
