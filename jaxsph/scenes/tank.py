@@ -115,9 +115,14 @@ def bed_layers(layers, d0, bathymetry, width, overrides) -> int:
         return layers
     h_over_d0 = overrides.get("h_over_d0", Config.__dataclass_fields__["h_over_d0"].default)
     margin = (layers + 2) * d0
-    x = np.arange(-margin, width + margin + d0 / 8, d0 / 8)
-    s = float(np.max(np.abs(np.asarray(bathymetry.dh(jnp.asarray(x))))))
+    s = largest_slope(bathymetry, -margin, width + margin, d0)
     return max(layers, int(np.ceil(2 * h_over_d0 * np.sqrt(1 + s * s) - 1e-9)))
+
+
+def largest_slope(bathymetry, lo, hi, d0) -> float:
+    """max |h'(x)| over lo <= x <= hi, sampled at d0 / 8."""
+    x = np.arange(lo, hi + d0 / 8, d0 / 8)
+    return float(np.max(np.abs(np.asarray(bathymetry.dh(jnp.asarray(x))))))
 
 
 def with_kernel_slope(config: Config, bathymetry) -> Config:
@@ -128,8 +133,7 @@ def with_kernel_slope(config: Config, bathymetry) -> Config:
     largest |h'| between them)."""
     if config.kernel_frame != "physical" or not config.transform:
         return config
-    x = np.arange(config.box_lower[0], config.box_upper[0] + config.d0 / 8, config.d0 / 8)
-    slope = 1.01 * float(np.max(np.abs(np.asarray(bathymetry.dh(jnp.asarray(x))))))
+    slope = 1.01 * largest_slope(bathymetry, config.box_lower[0], config.box_upper[0], config.d0)
     if config.kernel_slope == 0.0:
         return dataclasses.replace(config, kernel_slope=slope)
     if config.kernel_slope < slope * (1 - 1e-9):
