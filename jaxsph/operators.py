@@ -136,12 +136,13 @@ def pairs(x, y, volume, idx, h, slots: int | None = None, y_kernel=None, hp=None
     safe = mask & (r2 > 0)
     r = jnp.sqrt(jnp.where(safe, r2, 1.0))
     if y_kernel is None:
-        rk, rk2, dyk = r, r2, dy
+        rk, rk2, dyk, safe_k = r, r2, dy, safe
     else:
         dyk = jnp.where(mask, y_kernel[idx] - y_kernel[:, None], 0.0)
         rk2 = dx * dx + dyk * dyk
-        rk = jnp.sqrt(jnp.where(mask & (rk2 > 0), rk2, 1.0))
-    w = jnp.where(mask, kernels.w(jnp.where(mask & (rk2 > 0), rk, 0.0), h), 0.0)  # coincident pairs: W(0)
+        safe_k = mask & (rk2 > 0)
+        rk = jnp.sqrt(jnp.where(safe_k, rk2, 1.0))
+    w = jnp.where(mask, kernels.w(jnp.where(safe_k, rk, 0.0), h), 0.0)  # coincident pairs: W(0)
     f = jnp.where(mask, -kernels.dw_over_r(rk, h), 0.0)
     gx, gy = f * dx, f * dyk
     if y_kernel is not None:
