@@ -288,8 +288,16 @@ def make_step(config: Config):
         move_xi = move_zeta = 0.0  # a position rate that is not kept in the velocity
         if config.dynamic_stabilizer:
             normals = stabilization.wall_normals(s.xi, s.zeta, fluid, config.walls)
-            dxi, dzeta = stabilization.dynamic_stabilizer(pr, fluid, config.ds_distance * d0,
-                                                          config.ds_kappa, dt, normals, config.ds_smooth)
+            geometry = None  # the frame's distances and normals, corrections as (xi, zeta) rates
+            if physical_kernel:  # physical distances and normals, corrections as physical velocities
+                geometry = stabilization.physical_geometry(pr, y_phys)
+                normals = stabilization.physical_normals(normals, hp)
+
+            def to_rates(a, b):  # a stabilizer's correction as (xi, zeta) rates
+                return co.computational_velocity(a, b, hp) if physical_kernel else (a, b)
+
+            dxi, dzeta = to_rates(*stabilization.dynamic_stabilizer(
+                pr, fluid, config.ds_distance * d0, config.ds_kappa, dt, normals, config.ds_smooth, geometry))
             if not config.ds_gradient:  # a given forcing in the gradient (Config.ds_gradient)
                 dxi, dzeta = lax.stop_gradient((dxi, dzeta))
             if config.ds_mode == "velocity":
@@ -297,8 +305,9 @@ def make_step(config: Config):
                 v1 = v1 + dzeta + hp * dxi  # J^-T: back to physical components
             else:  # "contact": the push moves the particles; approach velocities are removed
                 move_xi, move_zeta = dxi, dzeta
-                cxi, czeta = stabilization.contact(pr, *co.computational_velocity(u1, v1, hp), fluid,
-                                                   config.ds_distance * d0, normals)
+                vel = (u1, v1) if physical_kernel else co.computational_velocity(u1, v1, hp)
+                cxi, czeta = to_rates(*stabilization.contact(pr, *vel, fluid, config.ds_distance * d0,
+                                                             normals, geometry))
                 if not config.ds_gradient:
                     cxi, czeta = lax.stop_gradient((cxi, czeta))
                 u1, v1 = u1 + cxi, v1 + czeta + hp * cxi

@@ -1,15 +1,54 @@
-"""Particle regularisation, all in the (xi, zeta) frame (METHOD.md §6).
+"""Particle regularisation, in the (xi, zeta) frame (METHOD.md §6).
 
 Each returns a correction; the step decides where it applies. Distances, kernels and unit
-vectors are computational quantities.
+vectors are computational quantities, except where the dynamic stabilizer and the contact are
+given a ``Geometry`` in the physical frame (``physical_geometry``, ``Config.kernel_frame``
+"physical"): their distances, unit vectors, normals and corrections are then physical.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
+import jax
 import jax.numpy as jnp
 
 from . import kernels
 from ._xla import materialize
 from .operators import Pairs, outward_normal
+
+
+class Geometry(NamedTuple):
+    """The pair offsets the close-pair stabilizers measure, each (N, K): dx, dy [length] and r,
+    |r_ij| (1 on padding and coincident pairs, never 0)."""
+
+    dx: jax.Array
+    dy: jax.Array
+    r: jax.Array
+
+
+def frame_geometry(pr: Pairs) -> Geometry:
+    """The (xi, zeta) offsets of the pairs (the paper's frame)."""
+    return Geometry(pr.dx, pr.dy, pr.r)
+
+
+def physical_geometry(pr: Pairs, y_phys) -> Geometry:
+    """The physical offsets (dxi_ij, y_j - y_i) of the pairs, y_phys (N,) [length]. Under a steep
+    bed the frame's distance is not the physical one: at |h'| = 2.5 two particles 1.07 d0 apart
+    in a column by the wall were 0.90 d0 apart in (xi, zeta), and the frame's stabilizer fired on
+    them (benchmarks/README.md, "A kernel round in the physical frame")."""
+    dy = jnp.where(pr.mask, y_phys[pr.idx] - y_phys[:, None], 0.0)
+    r2 = pr.dx * pr.dx + dy * dy
+    return Geometry(pr.dx, dy, jnp.sqrt(jnp.where(pr.mask & (r2 > 0), r2, 1.0)))
+
+
+def physical_normals(wall_normal, hp):
+    """The frame's wall normals (``wall_normals``) as physical unit normals: a side wall xi =
+    const is the vertical x = const, normal (+-1, 0) in both frames; the bed rows zeta = const
+    have the physical normal (-h', 1) / sqrt(1 + h'^2) at the particle's xi. hp (N,) h'(xi)."""
+    nx, nz = wall_normal
+    bed = nz != 0
+    norm = jnp.sqrt(1.0 + hp * hp)
+    return jnp.where(bed, -hp * nz / norm, nx), jnp.where(bed, nz / norm, nz)
 
 
 def xsph(pr: Pairs, u, v, fluid, eps):
@@ -32,7 +71,7 @@ def onset(x, width):
     return jnp.where(x <= 0, 0.0, jnp.where(x < width, x * x / (2.0 * width), x - 0.5 * width))
 
 
-def dynamic_stabilizer(pr: Pairs, fluid, d_ds, kappa, dt, wall_normal, smooth=0.0):
+def dynamic_stabilizer(pr: Pairs, fluid, d_ds, kappa, dt, wall_normal, smooth=0.0, geometry=None):
     """Dynamic stabilizer (Tsuruta, Khayyer, Gotoh 2013; METHOD.md §6.2, reading (a)).
 
     Fluid pairs closer than d_ds [length] get the relative normal velocity kappa (d_ds - r)/dt
@@ -43,41 +82,45 @@ def dynamic_stabilizer(pr: Pairs, fluid, d_ds, kappa, dt, wall_normal, smooth=0.
     r_ij instead (a wall taken as one more particle) drains the tangential momentum of anything
     sliding over the wall lattice: a thin dam-break front was braked by ~1e3 cm/s^2.
     smooth: the width of a C1 onset (``onset``) as a fraction of d_ds (0: the linear onset, whose
-    kink at r = d_ds is a kink of the whole run in its inputs). Returns the (xi, zeta) rate
-    corrections (N,).
+    kink at r = d_ds is a kink of the whole run in its inputs). geometry: the offsets measured
+    (``Geometry``; default the frame's, ``frame_geometry``), with wall_normal in the same frame.
+    Returns the rate corrections (N,) in that frame: (xi, zeta) rates, or physical velocities.
     """
+    g = frame_geometry(pr) if geometry is None else geometry
     nx, nz = materialize(wall_normal[0]), materialize(wall_normal[1])
     fluid_j = fluid[pr.idx]
-    close = pr.mask & fluid_j & (pr.r < d_ds) & fluid[:, None]
-    overlap = onset(d_ds - pr.r, smooth * d_ds)
+    close = pr.mask & fluid_j & (g.r < d_ds) & fluid[:, None]
+    overlap = onset(d_ds - g.r, smooth * d_ds)
     du = jnp.where(close, 0.5 * kappa * overlap / dt, 0.0)
-    ax, az = -jnp.sum(du * pr.dx / pr.r, 1), -jnp.sum(du * pr.dy / pr.r, 1)
+    ax, az = -jnp.sum(du * g.dx / g.r, 1), -jnp.sum(du * g.dy / g.r, 1)
     njx, njz = nx[pr.idx], nz[pr.idx]
-    sep = -(njx * pr.dx + njz * pr.dy)  # n_j . (r_i - r_j)
-    wall = pr.mask & ~fluid_j & fluid[:, None] & (pr.r < d_ds)
-    push = jnp.where(wall, kappa * overlap / dt * jnp.maximum(sep, 0.0) / pr.r, 0.0)
+    sep = -(njx * g.dx + njz * g.dy)  # n_j . (r_i - r_j)
+    wall = pr.mask & ~fluid_j & fluid[:, None] & (g.r < d_ds)
+    push = jnp.where(wall, kappa * overlap / dt * jnp.maximum(sep, 0.0) / g.r, 0.0)
     return ax + jnp.sum(push * njx, 1), az + jnp.sum(push * njz, 1)
 
 
-def contact(pr: Pairs, rate_xi, rate_zeta, fluid, d_ds, wall_normal):
+def contact(pr: Pairs, rate_xi, rate_zeta, fluid, d_ds, wall_normal, geometry=None):
     """Inelastic contact of close pairs (the velocity half of ``Config.ds_mode="contact"``).
 
     Fluid pairs closer than d_ds [length] lose their approach velocity (v_j - v_i) . e_ij < 0,
     half each (momentum-conserving); a fluid particle closer than d_ds to wall particles loses its
     velocity into the wall along their mean normal. A projection, so its tangent map does not
     amplify (the velocity-mode DS makes each close pair an undamped spring of the tangent map).
-    rate_xi, rate_zeta (N,): (xi, zeta) position rates. Returns their corrections (N,).
+    rate_xi, rate_zeta (N,): (xi, zeta) position rates, or the physical velocities with a physical
+    ``geometry`` and normals (as in ``dynamic_stabilizer``). Returns their corrections (N,).
     """
+    g = frame_geometry(pr) if geometry is None else geometry
     nx, nz = wall_normal
     fluid_j = fluid[pr.idx]
-    ex, ez = pr.dx / pr.r, pr.dy / pr.r  # unit vector from i to j
-    close = pr.mask & fluid_j & fluid[:, None] & (pr.r < d_ds)
+    ex, ez = g.dx / g.r, g.dy / g.r  # unit vector from i to j
+    close = pr.mask & fluid_j & fluid[:, None] & (g.r < d_ds)
     vn = (rate_xi[pr.idx] - rate_xi[:, None]) * ex + (rate_zeta[pr.idx] - rate_zeta[:, None]) * ez
     a = jnp.where(close, 0.5 * jnp.minimum(vn, 0.0), 0.0)
     dxi, dzeta = jnp.sum(a * ex, 1), jnp.sum(a * ez, 1)
-    sep = -(nx[pr.idx] * pr.dx + nz[pr.idx] * pr.dy)
-    wall = pr.mask & ~fluid_j & fluid[:, None] & (pr.r < d_ds)
-    weight = jnp.where(wall, jnp.maximum(sep, 0.0) / pr.r, 0.0)
+    sep = -(nx[pr.idx] * g.dx + nz[pr.idx] * g.dy)
+    wall = pr.mask & ~fluid_j & fluid[:, None] & (g.r < d_ds)
+    weight = jnp.where(wall, jnp.maximum(sep, 0.0) / g.r, 0.0)
     wx, wz = jnp.sum(weight * nx[pr.idx], 1), jnp.sum(weight * nz[pr.idx], 1)
     norm = kernels.safe_hypot(wx, wz)
     on = norm > 0
