@@ -137,7 +137,10 @@ class Config:
     and c_trans (eq. 17) maps them as before (scheme "2nd-1st" only: 0th-0th's operators assume a
     round support in the frame). The neighbor search then reaches kernel_reach x 2h in the frame,
     with kernel_slope the largest |h'| it must cover (the scenes set it from their bed, and lay
-    enough wall rows below it to fill the physical support, ``scenes.tank.bed_layers``); the
+    enough wall rows below it to fill the physical support, ``scenes.tank.bed_layers``). The
+    dynamic stabilizer and the contact then measure physical distances too, and push along physical
+    wall normals (``stabilization.physical_geometry``): the frame's distance fired the stabilizer on
+    a pair 1.07 d0 apart by the wall of the R = 20 cm tank, which set off the mode below; the
     paper's tank at R = 20 cm stays still over 1 s at d0 = 1.25, 1 and 0.5 cm where the frame's
     kernel loses a particle by 0.65 / 0.8 / 0.2 s, but over 10 s at d0 = 1.25 cm a surface mode by
     the wall still grows, at 8.3 s (benchmarks/README.md "A kernel round in the physical frame").

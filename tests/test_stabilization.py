@@ -76,6 +76,47 @@ def test_contact_removes_only_approach_velocity():
     assert du[k] == 0 and dv[k] == 0
 
 
+def test_physical_geometry_measures_the_physical_distance_on_a_steep_bed():
+    """Under h = s x, s = -2.5 (the paper's R = 20 cm tank at its walls), kernel_frame "physical":
+    a pair 1.02 d0 apart is 0.54 d0 apart in (xi, zeta), a pair 0.42 d0 apart is 1.09 d0 apart
+    there; the frame's stabilizer pushes the first and not the second, the physical one the
+    reverse, along the physical unit vector, equal and opposite; a bed wall particle below a
+    fluid one pushes it along the bed's physical normal (2.5, 1) / sqrt(7.25)."""
+    s = -2.5
+    px = np.array([0.0, 0.2, 5.0, 5.3, 10.0, 10.0])  # two pairs, then a bed wall particle and a fluid one
+    py = np.array([0.0, -1.0, 0.0, 0.3, 24.5, 25.3])
+    xi, zeta = px, py - s * px  # zeta = y - h(xi)
+    fluid = jnp.asarray([True, True, True, True, False, True])
+    n = px.size
+    idx = jnp.asarray([[j for j in range(n) if j != i] for i in range(n)])  # every pair
+    pr = op.pairs(jnp.asarray(xi), jnp.asarray(zeta), jnp.full(n, D0 * D0), idx, 100.0)
+    geometry = stabilization.physical_geometry(pr, jnp.asarray(py))
+    hp = jnp.full(n, s)
+    frame_n = (jnp.zeros(n), jnp.asarray([0.0, 0, 0, 0, 1, 0]))  # the wall particle a bed row
+    phys_n = stabilization.physical_normals(frame_n, hp)
+    bed = np.array([2.5, 1.0]) / np.sqrt(7.25)
+    np.testing.assert_allclose([phys_n[0][4], phys_n[1][4]], bed, rtol=1e-12)
+    side = stabilization.physical_normals((jnp.asarray([1.0, -1.0, 0.0]), jnp.zeros(3)), jnp.full(3, s))
+    np.testing.assert_allclose(np.asarray(side), [[1.0, -1.0, 0.0], [0.0, 0.0, 0.0]])  # vertical walls, a corner
+    args = (pr, fluid, 0.9 * D0, 0.2, 1e-3)
+    fx, fz = (np.asarray(a) for a in stabilization.dynamic_stabilizer(*args, frame_n))
+    assert fx[0] != 0 and fx[2] == 0 and fz[3] == 0  # the frame's: the far pair pushed, the close one not
+    du, dv = (np.asarray(a) for a in stabilization.dynamic_stabilizer(*args, phys_n, geometry=geometry))
+    assert du[0] == du[1] == dv[0] == dv[1] == 0
+    e = np.array([0.3, 0.3]) / np.hypot(0.3, 0.3)
+    np.testing.assert_allclose([du[3], dv[3]], -np.array([du[2], dv[2]]), rtol=1e-12)  # momentum
+    assert np.array([du[3], dv[3]]) @ e > 0 and abs(du[3] * e[1] - dv[3] * e[0]) < 1e-12 * abs(du[3])
+    assert np.array([du[5], dv[5]]) @ bed > 0 and abs(du[5] * bed[1] - dv[5] * bed[0]) < 1e-12 * abs(du[5])
+    assert du[4] == dv[4] == 0
+    u, v = np.zeros(n), np.zeros(n)  # the contact: the close pair approaching, the far pair too
+    u[0], v[0], u[1], v[1], u[2], v[2] = 1.0, -1.0, -1.0, 1.0, 1.0, 1.0
+    cu, cv = (np.asarray(a) for a in stabilization.contact(pr, jnp.asarray(u), jnp.asarray(v), fluid, 0.9 * D0,
+                                                          phys_n, geometry))
+    rel = np.array([u[3] - u[2] + cu[3] - cu[2], v[3] - v[2] + cv[3] - cv[2]])
+    np.testing.assert_allclose(rel @ e, 0.0, atol=1e-12)  # approach along the physical line removed
+    assert cu[0] == cv[0] == cu[1] == cv[1] == 0
+
+
 def test_wall_guard_mirrors_crossers_and_removes_only_their_velocity_into_the_wall():
     """Past the bed (on a slope h' = 0.5), past each side wall, inside, and a wall particle: only
     the crossers move, mirrored across their plane, and lose only their computational rate into it."""
