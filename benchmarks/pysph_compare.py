@@ -140,7 +140,7 @@ def scene(dx: float, dt: float, ppe_precond: str, **config):
     flat = bm.Flat(0.0)
     xi, zeta, kind = column_particles(TANK, TANK, dx, layers, lambda x: np.where(x < W_COLUMN, H_COLUMN, -np.inf),
                                       flat, stretch=False)
-    config = tank_config(TANK, TANK, dx, layers, transform=False, adaptive_dt=True, ppe_precond=ppe_precond,
+    config, _ = tank_config(TANK, TANK, dx, layers, transform=False, adaptive_dt=True, ppe_precond=ppe_precond,
                          **{k: v for k, v in config.items() if v is not None})
     params = Params(bathymetry=flat, nu=1e-6, alpha=50.0 * dt, gravity=G, rho0=RHO0, dt=dt)
     return Scene("pysph_dam_break", config, params, initial_state(xi, zeta, kind, config.dtype), {"dx": dx}, "SI", 1.0, 0.1)

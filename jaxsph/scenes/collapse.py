@@ -78,7 +78,7 @@ def column_collapse(a=MM_WIDTH, n2=2.0, d0=None, length=None, scheme="2nd-1st", 
     check_params(params)
     width = math.floor(length / d0 + 1e-9) * d0
     wall_top = 1.25 * height + LAYERS * d0
-    config = tank_config(width, wall_top, d0, LAYERS, headroom=height, scheme=scheme, transform=False, dtype=dtype,
+    config, _ = tank_config(width, wall_top, d0, LAYERS, headroom=height, scheme=scheme, transform=False, dtype=dtype,
                          xsph=xsph, dynamic_stabilizer=dynamic_stabilizer, shifting=shifting,
                          adaptive_dt=adaptive_dt, **config_overrides)
     surface = lambda x: np.where(x < a, height, -np.inf)

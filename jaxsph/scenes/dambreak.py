@@ -14,7 +14,7 @@ import numpy as np
 from .. import bathymetry as bm
 from ..config import SCHEMES, Params, check_params
 from . import Scene
-from .tank import check_positive, column_particles, initial_state, tank_config, bed_layers, with_kernel_slope
+from .tank import check_positive, column_particles, initial_state, tank_config
 
 LAYERS = 3
 # Config.max_stencil_spread of the dam breaks: above the still tank's rows (at most 7.2, R = 10 cm,
@@ -127,12 +127,10 @@ def _flume(name, units, default_gauges, *, gauges, d0, dt, alpha, nu, g, rho0, l
     headroom = 4.0 * h0 if headroom is None else headroom
     check_positive("headroom", headroom)
     config_overrides = {**GUARDS, **config_overrides}  # spray on the bed, sparse surface clouds
-    below = bed_layers(LAYERS, d0, bed, width, config_overrides)
-    config = tank_config(width, wall_top, d0, LAYERS, bed_layers=below, headroom=float(headroom), scheme=scheme, transform=True,
+    config, below = tank_config(width, wall_top, d0, LAYERS, bed, headroom=float(headroom), scheme=scheme, transform=True,
                          dtype=dtype, ppe_solver=ppe_solver, xsph=xsph, dynamic_stabilizer=dynamic_stabilizer,
                          shifting=shifting, adaptive_dt=adaptive_dt,
                          gauges=tuple((n, float(x)) for n, x in gauges if x < width), **config_overrides)
-    config = with_kernel_slope(config, bed)
     surface = lambda x: np.where(x < gate, h0, np.where(x > pool_from, pool_level, -np.inf))
     # unstretched: a column holds n d0 of water with n = round(depth / d0); a stretched column
     # would start compressed and expand to n d0 anyway (every particle has volume d0^2)

@@ -8,7 +8,7 @@ import numpy as np
 from .. import bathymetry as bm
 from ..config import SCHEMES, Params, check_params
 from . import Scene
-from .tank import check_multiple, check_positive, column_particles, state_over, tank_config, bed_layers, with_kernel_slope
+from .tank import check_multiple, check_positive, column_particles, state_over, tank_config
 
 PARAMETERS = (
     ("rsin", 6.0, "bottom amplitude R [cm]: bed y = -R sin(2 pi x / 50 cm) (eq. 29)"),
@@ -66,11 +66,9 @@ def hydrostatic(rsin=6.0, d0=0.5, scheme="2nd-1st", dt=None, alpha=1e-2, nu=9.8e
     check_positive("t_end", t_end)
     check_positive("output_interval", output_interval)
     wall_top = depth + abs(rsin) + LAYERS * d0
-    below = bed_layers(LAYERS, d0, bed, width, config_overrides)
-    config = tank_config(width, wall_top, d0, LAYERS, bed_layers=below, scheme=scheme, transform=(rsin != 0) if transform is None else bool(transform), dtype=dtype,
+    config, below = tank_config(width, wall_top, d0, LAYERS, bed, scheme=scheme, transform=(rsin != 0) if transform is None else bool(transform), dtype=dtype,
                          ppe_solver=ppe_solver, xsph=xsph, dynamic_stabilizer=dynamic_stabilizer,
                          shifting=shifting, adaptive_dt=adaptive_dt, **config_overrides)
-    config = with_kernel_slope(config, bed)
     surface = lambda x: depth + 0.0 * x
     xi, zeta, kind = column_particles(width, wall_top, d0, LAYERS, surface, bed, bed_layers=below)
     state, state_for = state_over(xi, zeta, kind, surface, bed, dtype)

@@ -16,7 +16,7 @@ import numpy as np
 from .. import bathymetry as bm
 from ..config import SCHEMES, Params, check_params
 from . import Scene
-from .tank import check_multiple, check_positive, column_particles, state_over, tank_config, bed_layers, with_kernel_slope
+from .tank import check_multiple, check_positive, column_particles, state_over, tank_config
 
 LAYERS = 3
 
@@ -63,10 +63,8 @@ def sloshing(width=20.0, depth=10.0, amplitude=1.0, d0=1.0, bathymetry=None, sch
     check_params(params)
     top = float(np.max(np.asarray(bed.h(jnp.asarray(xs))))) if not isinstance(bed, bm.Flat) else 0.0
     wall_top = depth + abs(amplitude) + max(top, 0.0) + LAYERS * d0
-    below = bed_layers(LAYERS, d0, bed, width, config_overrides)
-    config = tank_config(width, wall_top, d0, LAYERS, bed_layers=below, scheme=scheme, transform=not isinstance(bed, bm.Flat),
+    config, below = tank_config(width, wall_top, d0, LAYERS, bed, scheme=scheme, transform=not isinstance(bed, bm.Flat),
                          dtype=dtype, gauges=tuple((str(n), float(x)) for n, x in gauges), **config_overrides)
-    config = with_kernel_slope(config, bed)
     xi, zeta, kind = column_particles(width, wall_top, d0, LAYERS, surface, bed, bed_layers=below)
     state, state_for = state_over(xi, zeta, kind, surface, bed, dtype)
     args = dict(width=width, depth=depth, amplitude=amplitude, d0=d0, bathymetry=repr(bed), scheme=scheme,

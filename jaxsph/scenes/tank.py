@@ -91,32 +91,33 @@ def state_over(xi, zeta, kind, surface_fn, bathymetry, dtype):
     return base, state_for
 
 
-def tank_config(width, wall_top, d0, layers, headroom=None, bed_layers=None, **kw) -> Config:
-    """Config of a closed tank; the search box reaches ``headroom`` above the wall tops
-    (default 4 (layers + 2) d0): a particle thrown higher stops the run, and (bed_layers + 2) d0
-    below zeta = 0 (bed_layers: default ``layers``)."""
+def tank_config(width, wall_top, d0, layers, bathymetry=None, headroom=None, **kw) -> tuple[Config, int]:
+    """(Config, bed_rows) of a closed tank over ``bathymetry`` (None: a flat bed): the search box
+    reaches ``headroom`` above the wall tops (default 4 (layers + 2) d0: a particle thrown higher
+    stops the run) and (bed_rows + 2) d0 below zeta = 0; bed_rows, the wall rows below the bed
+    (``column_particles(bed_layers=)``), are ``layers``, or with ``kernel_frame`` "physical" in
+    ``kw`` enough for the physical support (``bed_layers``), whose ``kernel_slope`` is then set from
+    the bed (``with_kernel_slope``). One sampling of the bed's |h'| serves both."""
     h_over_d0 = kw.get("h_over_d0", Config.__dataclass_fields__["h_over_d0"].default)
     if np.isfinite(h_over_d0) and np.ceil(2 * h_over_d0 - 1e-9) > layers:
         raise ValueError(f"h_over_d0 = {h_over_d0}: the kernel support 2h reaches past the {layers} wall layers "
                          f"(allowed: h_over_d0 <= {layers / 2})")
     margin = (layers + 2) * d0
     headroom = 4 * margin if headroom is None else headroom
-    below = margin if bed_layers is None else (bed_layers + 2) * d0
-    return Config(d0=d0, box_lower=(-margin, -below), box_upper=(width + margin, wall_top + headroom),
-                  walls=(0.0, width, 0.0), **kw)
+    physical = bathymetry is not None and kw.get("kernel_frame", "computational") == "physical"
+    slope = largest_slope(bathymetry, -margin, width + margin, d0) if physical else 0.0
+    rows = bed_layers(layers, h_over_d0, slope) if physical else layers
+    config = Config(d0=d0, box_lower=(-margin, -(rows + 2) * d0), box_upper=(width + margin, wall_top + headroom),
+                    walls=(0.0, width, 0.0), **kw)
+    return (with_kernel_slope(config, slope) if physical else config), rows
 
 
-def bed_layers(layers, d0, bathymetry, width, overrides) -> int:
-    """Wall rows below the bed: ``layers``, or with ``kernel_frame`` "physical" in ``overrides`` (a
-    scene's Config keywords) ceil(2h sqrt(1 + s^2) / d0), s the bed's largest |h'|: the depth below
-    a sloping bed, measured vertically (along zeta), that a physical kernel circle of radius 2h
-    around a particle on the bed reaches (at R = 20 cm in the paper's tank, 7 rows at h = 1.2 d0)."""
-    if overrides.get("kernel_frame", "computational") != "physical":
-        return layers
-    h_over_d0 = overrides.get("h_over_d0", Config.__dataclass_fields__["h_over_d0"].default)
-    margin = (layers + 2) * d0
-    s = largest_slope(bathymetry, -margin, width + margin, d0)
-    return max(layers, int(np.ceil(2 * h_over_d0 * np.sqrt(1 + s * s) - 1e-9)))
+def bed_layers(layers, h_over_d0, slope) -> int:
+    """Wall rows below a bed of largest |h'| ``slope`` for a kernel round in the physical frame:
+    ceil(2h sqrt(1 + s^2) / d0), at least ``layers``; the depth below a sloping bed, measured
+    vertically (along zeta), that a physical kernel circle of radius 2h around a particle on the
+    bed reaches (at R = 20 cm in the paper's tank, 7 rows at h = 1.2 d0)."""
+    return max(layers, int(np.ceil(2 * h_over_d0 * np.sqrt(1 + slope * slope) - 1e-9)))
 
 
 def largest_slope(bathymetry, lo, hi, d0) -> float:
@@ -125,15 +126,15 @@ def largest_slope(bathymetry, lo, hi, d0) -> float:
     return float(np.max(np.abs(np.asarray(bathymetry.dh(jnp.asarray(x))))))
 
 
-def with_kernel_slope(config: Config, bathymetry) -> Config:
-    """``config`` with ``kernel_slope`` set to the bed's largest |h'| over the search box (sampled
-    at d0 / 8, x 1.01) where ``kernel_frame`` is "physical" and it is 0; ValueError where it was
-    given below that (the neighbor search would miss pairs of the physical support: by the mean
-    value theorem a pair 2h apart is at most (s + sqrt(s^2 + 4)) h apart in the frame, s the
-    largest |h'| between them)."""
+def with_kernel_slope(config: Config, slope) -> Config:
+    """``config`` with ``kernel_slope`` set to 1.01 x the bed's largest |h'| over the search box,
+    ``slope``, where ``kernel_frame`` is "physical" and it is 0; ValueError where it was given
+    below that (the neighbor search would miss pairs of the physical support: by the mean value
+    theorem a pair 2h apart is at most (s + sqrt(s^2 + 4)) h apart in the frame, s the largest
+    |h'| between them)."""
     if config.kernel_frame != "physical" or not config.transform:
         return config
-    slope = 1.01 * largest_slope(bathymetry, config.box_lower[0], config.box_upper[0], config.d0)
+    slope = 1.01 * slope
     if config.kernel_slope == 0.0:
         return dataclasses.replace(config, kernel_slope=slope)
     if config.kernel_slope < slope * (1 - 1e-9):
