@@ -49,7 +49,7 @@ def child(name: str, method: str, small: bool) -> dict:
     from jaxsph import solver
 
     sc = scenes(small)[name]()
-    search = solver.search_for(sc.config)
+    search = solver.search_for(sc.config).grid  # the flumes' and tanks' searches are in (xi, zeta)
     x, y = sc.state.xi, sc.state.zeta
     jax.block_until_ready((x, y))
 

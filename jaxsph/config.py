@@ -138,6 +138,11 @@ class Config:
     round support in the frame). The neighbor search then reaches kernel_reach x 2h in the frame,
     with kernel_slope the largest |h'| it must cover (the scenes set it from their bed, and lay
     enough wall rows below it to fill the physical support, ``scenes.tank.bed_layers``). The
+    neighbor search then runs on the physical positions (x, y) = (xi, zeta + h(xi)), cutoff 2h + skin
+    (``solver.KernelSearch``), in the box of (xi, zeta) with its zeta range widened by kernel_relief
+    = (h_min, h_max), the bed's range over the box (the scenes set it; a bed outside it puts particles
+    outside the search box, which stops the run); kernel_slope then only sizes the multigrid's
+    stencils (``kernel_reach``). The
     dynamic stabilizer and the contact then measure physical distances too, and push along physical
     wall normals (``stabilization.physical_geometry``): the frame's distance fired the stabilizer on
     a pair 1.07 d0 apart by the wall of the R = 20 cm tank, which set off the mode below; the
@@ -288,6 +293,7 @@ class Config:
     free_surface_frame: str = "computational"
     kernel_frame: str = "computational"
     kernel_slope: float = 0.0
+    kernel_relief: tuple = (0.0, 0.0)
     hydrostatic_split: bool = False
     normal_walls: str = "all"
     surface_cone: bool = False
@@ -379,6 +385,10 @@ class Config:
                              f"exact whatever the kernel's shape; 0th-0th's are not), got scheme={self.scheme!r}")
         if not (np.isfinite(self.kernel_slope) and self.kernel_slope >= 0):
             raise ValueError(f"Config.kernel_slope must be a slope |h'| >= 0, got {self.kernel_slope!r}")
+        relief = np.asarray(self.kernel_relief, float)
+        if relief.shape != (2,) or not np.all(np.isfinite(relief)) or relief[0] > relief[1]:
+            raise ValueError(f"Config.kernel_relief must be (h_min, h_max) [length] with h_min <= h_max, "
+                             f"got {self.kernel_relief!r}")
         if self.free_surface_frame not in SURFACE_FRAMES:
             raise ValueError(f"Config.free_surface_frame must be one of {SURFACE_FRAMES}, "
                              f"got {self.free_surface_frame!r}")

@@ -50,22 +50,23 @@ def _candidate_width(nbrs, default):
     return default if nbrs.cell_list_capacity is None else nbrs.cell_list_capacity * CELLS
 
 
-def _allocate(search, s, capacity=None, cells=None):
+def _allocate(search, s, capacity=None, cells=None, bathymetry=None):
     """A new list for state s with ``capacity`` slots per particle and cells holding at least
     ``cells`` particles (defaults: jax-md's estimates, which have its capacity_multiplier of spare
-    room); the cells also grow where the slots need more candidates than they supply."""
-    nbrs = search.allocate(s.xi, s.zeta)
+    room); the cells also grow where the slots need more candidates than they supply. search: a
+    ``solver.KernelSearch`` (bathymetry: the run's, which a physical search needs)."""
+    nbrs = search.allocate(s.xi, s.zeta, bathymetry)
     need = max(cells or 0, 0 if capacity is None else -(-capacity // CELLS))
     if nbrs.cell_list_capacity is not None and need > nbrs.cell_list_capacity:
-        nbrs = search.allocate(s.xi, s.zeta, extra_capacity=need - nbrs.cell_list_capacity)
+        nbrs = search.allocate(s.xi, s.zeta, bathymetry, extra_capacity=need - nbrs.cell_list_capacity)
     k = nbrs.max_occupancy if capacity is None else capacity
-    return with_capacity(search, s, nbrs, k) if k != nbrs.max_occupancy else nbrs
+    return with_capacity(search, s, nbrs, k, bathymetry) if k != nbrs.max_occupancy else nbrs
 
 
 OVERFLOWS = (("neighbors", PEC.NEIGHBOR_LIST_OVERFLOW), ("cells", PEC.CELL_LIST_OVERFLOW))
 
 
-def _grown(search, s, nbrs, code: int):
+def _grown(search, s, nbrs, code: int, bathymetry=None):
     """(list, what): the list re-allocated at s after an overflow, 1.5x the slots per particle
     where the list overflowed, 1.5x the cell capacity where the cell list did (a crowded cell; the
     slots are kept, since every slot costs in every step), never smaller than before; what: the
@@ -79,7 +80,7 @@ def _grown(search, s, nbrs, code: int):
         k = int(math.ceil(1.5 * k))
     if cells is not None and "cells" in what:
         cells = int(math.ceil(1.5 * cells))
-    return _allocate(search, s, capacity=k, cells=cells), what
+    return _allocate(search, s, capacity=k, cells=cells, bathymetry=bathymetry), what
 
 
 def _support_grown(config, nbrs):
@@ -89,7 +90,7 @@ def _support_grown(config, nbrs):
     return dataclasses.replace(config, support_slots=int(math.ceil(1.5 * kept)))
 
 
-def with_capacity(search, s, nbrs, k: int):
+def with_capacity(search, s, nbrs, k: int, bathymetry=None):
     """The list rebuilt at s with k slots per particle (overflow flagged if too few), k capped at
     the candidate width of the cell list (``_candidate_width``: no particle can have more
     candidates; asking for more made jax-md's rebuild return a narrower list than the one it
@@ -98,13 +99,13 @@ def with_capacity(search, s, nbrs, k: int):
     k = min(k, _candidate_width(nbrs, k))
     idx = nbrs.idx[:, :k] if k <= nbrs.idx.shape[1] else jnp.pad(
         nbrs.idx, ((0, 0), (0, k - nbrs.idx.shape[1])), constant_values=n)
-    return _rebuilt(search, s, dataclasses.replace(nbrs, idx=idx, max_occupancy=k))
+    return _rebuilt(search, s, dataclasses.replace(nbrs, idx=idx, max_occupancy=k), bathymetry)
 
 
-def _rebuilt(search, s, nbrs):
+def _rebuilt(search, s, nbrs, bathymetry=None):
     """The list rebuilt from scratch at the current positions, capacity unchanged."""
     far = dataclasses.replace(nbrs, reference_position=jnp.full_like(nbrs.reference_position, jnp.inf))
-    return search.update(s.xi, s.zeta, far)
+    return search.update(s.xi, s.zeta, far, bathymetry)
 
 
 _rebuild_jit = jax.jit(_rebuilt, static_argnums=0)
@@ -235,7 +236,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
             config = dataclasses.replace(config, support_slots=int(snap["support_slots"]))
         io.truncate_diagnostics(path, int(snap["step"]))
         io.set_attr(path, "stopped", None)  # a resumed run is no longer a stopped one
-    nbrs = _allocate(search, s, capacity, cells)
+    nbrs = _allocate(search, s, capacity, cells, params.bathymetry)
     if path is not None and not resume:
         io.create(path, scene.name, {"parameters": scene.parameters, "config": dataclasses.asdict(config)},
                   scene.units, __version__, gauges=config.gauges)
@@ -250,7 +251,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
     with _keeping_last_good(lambda e: _interrupted(path, s, params, pending, nbrs, config.support_slots, e)):
         while float(s.t) < t_end - 1e-12:
             t_chunk = time.perf_counter()
-            nbrs = _rebuild_jit(search, s, nbrs)
+            nbrs = _rebuild_jit(search, s, nbrs, params.bathymetry)
             (s1, nb1), info = simulate_jit(config, params, s, nbrs, chunk, jnp.asarray(t_end, s.t.dtype))
             status = int(s1.status)
             calls += 1
@@ -260,7 +261,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
                 reallocations += 1
                 if reallocations > max_reallocations:
                     _fail(path, s, params, pending, nbrs, status, support_slots=config.support_slots)
-                nbrs, what = _grown(search, s, nbrs, int(nb1.error.code))
+                nbrs, what = _grown(search, s, nbrs, int(nb1.error.code), params.bathymetry)
                 if what == ["support"]:
                     config = _support_grown(config, nbrs)
                 if events is not None:
@@ -323,7 +324,7 @@ def _culprits(config, search, params, state, status, limit=3) -> str:
     if status & st.WALL_PENETRATION:
         bad |= np.asarray(through_walls(config, fluid, xi, zeta))
     if status & st.OUTSIDE_BOX:
-        bad |= np.asarray(search.outside(xi, zeta))
+        bad |= np.asarray(search.outside(jnp.asarray(xi), jnp.asarray(zeta), params.bathymetry))
     idx = np.nonzero(bad)[0]
     if not idx.size:
         return ""

@@ -85,11 +85,11 @@ def simulation_loss(scene, n_steps: int, make_bathymetry: Callable, misfit: Call
     aux["status"] (and makes ``fit`` stop).
     """
     search = solver.search_for(scene.config)
-    probe = search.allocate(scene.state.xi, scene.state.zeta)
+    probe = search.allocate(scene.state.xi, scene.state.zeta, scene.params.bathymetry)
     # extra slots in the neighbor rows *and* in the cells of the cell list (jax-md adds
     # extra_capacity to both): particles that bunch up in a cell overflow it otherwise
     extra = int(np.ceil((capacity_factor - 1.0) * probe.max_occupancy))
-    nbrs = search.allocate(scene.state.xi, scene.state.zeta, extra_capacity=extra)
+    nbrs = search.allocate(scene.state.xi, scene.state.zeta, scene.params.bathymetry, extra_capacity=extra)
     gauge_x = jnp.asarray([x for _, x in scene.config.gauges], scene.state.xi.dtype) if scene.config.gauges else None
 
     def loss(theta):

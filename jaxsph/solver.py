@@ -41,12 +41,59 @@ from .config import Config, Params
 from .neighbors import NeighborSearch, overflowed, pair_mask
 
 
-def search_for(config: Config) -> NeighborSearch:
+@dataclasses.dataclass(frozen=True)
+class KernelSearch:
+    """A configuration's neighbor search, on the positions its kernel measures distances in
+    (hashable; a jit static argument): the frame's (xi, zeta), or with ``physical``
+    (``Config.kernel_frame`` "physical") the physical (x, y) = (xi, zeta + h(xi)), so that the
+    list holds the pairs inside the physical 2h + skin and its skin is a physical displacement.
+    The methods take frame positions xi, zeta (N,) [length] and, for a physical search, the
+    bathymetry; ``grid`` is the ``NeighborSearch`` on the search positions."""
+
+    grid: NeighborSearch
+    physical: bool = False
+
+    def positions(self, xi, zeta, bathymetry=None):
+        """The search positions (x, y) of frame positions xi, zeta (N,)."""
+        if not self.physical:
+            return xi, zeta
+        if bathymetry is None:
+            raise ValueError("a physical neighbor search (Config.kernel_frame 'physical') needs the bathymetry "
+                             "to place the particles: pass params.bathymetry")
+        return co.to_physical(xi, zeta, bathymetry)
+
+    def allocate(self, xi, zeta, bathymetry=None, extra_capacity: int = 0):
+        """``NeighborSearch.allocate`` at the search positions (host side)."""
+        x, y = self.positions(xi, zeta, bathymetry)
+        try:
+            return self.grid.allocate(x, y, extra_capacity=extra_capacity)
+        except ValueError as e:
+            if not self.physical:
+                raise
+            raise ValueError(f"{e}: the physical search box is the (xi, zeta) box with its zeta range widened by "
+                             "Config.kernel_relief = (h_min, h_max), which must hold the bed's range over the box") from e
+
+    def update(self, xi, zeta, nbrs, bathymetry=None):
+        """``NeighborSearch.update`` at the search positions (jittable)."""
+        return self.grid.update(*self.positions(xi, zeta, bathymetry), nbrs)
+
+    def outside(self, xi, zeta, bathymetry=None):
+        """(N,) bool: particles outside the search box."""
+        return self.grid.outside(*self.positions(xi, zeta, bathymetry))
+
+
+def search_for(config: Config) -> KernelSearch:
     """The neighbor search a configuration implies (cutoff 2h, skin in units of d0, spare capacity
-    ``Config.neighbor_room``)."""
-    return NeighborSearch(config.box_lower, config.box_upper, kernels.SUPPORT * config.h * config.kernel_reach,
-                          skin=config.skin * config.d0, capacity_multiplier=config.neighbor_room,
-                          packed=config.neighbor_build == "packed")
+    ``Config.neighbor_room``): in (xi, zeta), or with ``kernel_frame`` "physical" in (x, y) over the
+    box widened by ``kernel_relief``."""
+    physical = config.transform and config.kernel_frame == "physical"
+    lower, upper = config.box_lower, config.box_upper
+    if physical:
+        lo, hi = config.kernel_relief
+        lower, upper = (lower[0], lower[1] + lo), (upper[0], upper[1] + hi)
+    grid = NeighborSearch(tuple(lower), tuple(upper), kernels.SUPPORT * config.h, skin=config.skin * config.d0,
+                          capacity_multiplier=config.neighbor_room, packed=config.neighbor_build == "packed")
+    return KernelSearch(grid, physical)
 
 
 def pair_slots(config: Config, nbrs) -> int | None:
@@ -73,7 +120,7 @@ def _grid(lower, upper, d0, reach) -> mg.Grid:
 def multigrid_cells(config: Config) -> mg.Grid:
     """The multigrid cell hierarchy of a configuration (box, d0, the neighbor list's reach; the
     levels' capacities ``Config.multigrid_capacity``)."""
-    reach = kernels.SUPPORT * config.h * config.kernel_reach + config.skin * config.d0
+    reach = config.kernel_reach * (kernels.SUPPORT * config.h + config.skin * config.d0)  # a pair's (xi, zeta) reach
     g = _grid(tuple(config.box_lower), tuple(config.box_upper), config.d0, reach)
     if config.multigrid_capacity and len(config.multigrid_capacity) != len(g.shapes):
         raise ValueError(f"Config.multigrid_capacity must give one capacity per multigrid level ({len(g.shapes)} "
@@ -165,7 +212,7 @@ def make_step(config: Config):
     def step(carry, params: Params, capture: bool = False):
         """capture=True also returns the assembled PPE in info["ppe"] (for solver studies)."""
         s, nbrs = carry
-        nbrs = search.update(s.xi, s.zeta, nbrs)
+        nbrs = search.update(s.xi, s.zeta, nbrs, params.bathymetry)
         dtype = s.u.dtype
         if dtype != jnp.dtype(config.dtype):  # the state's arrays set the run's precision
             raise ValueError(f"Config.dtype is {config.dtype!r} but the state's arrays are {dtype}: build the "
@@ -342,7 +389,7 @@ def make_step(config: Config):
         status |= jnp.where(finite, 0, st.NAN)
         status |= jnp.where((sol.residual <= accept_threshold(config, config.ppe_tol)) & rp_ok, 0, st.PPE_NOT_CONVERGED)
         status |= jnp.where(jnp.any(through_walls(config, fluid, xi1, zeta1)), st.WALL_PENETRATION, 0)
-        status |= jnp.where(jnp.any(search.outside(xi1, zeta1)), st.OUTSIDE_BOX, 0)
+        status |= jnp.where(jnp.any(search.outside(xi1, zeta1, b)), st.OUTSIDE_BOX, 0)
         status |= jnp.where(overflowed(nbrs) | op.dropped(pr), st.NEIGHBOR_OVERFLOW, 0)
         status |= jnp.where(dt < config.dt_min, st.DT_TOO_SMALL, 0)
         status = status.astype(jnp.int32)

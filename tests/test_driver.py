@@ -344,12 +344,12 @@ def test_cell_list_overflow_grows_the_cells_not_the_slots(tmp_path, monkeypatch)
     real = driver._allocate
     sizes = []
 
-    def crowded(search, s, capacity=None, cells=None):
-        nb = real(search, s, capacity, cells)
+    def crowded(search, s, capacity=None, cells=None, bathymetry=None):
+        nb = real(search, s, capacity, cells, bathymetry)
         if not sizes:
             k = nb.max_occupancy
-            nb = search.allocate(s.xi, s.zeta, extra_capacity=-(nb.cell_list_capacity // 2))
-            nb = driver.with_capacity(search, s, nb, k)
+            nb = search.allocate(s.xi, s.zeta, bathymetry, extra_capacity=-(nb.cell_list_capacity // 2))
+            nb = driver.with_capacity(search, s, nb, k, bathymetry)
         sizes.append((nb.max_occupancy, nb.cell_list_capacity))
         return nb
 
@@ -493,7 +493,7 @@ def test_neighbor_room_sizes_a_new_list_and_is_checked():
     for room in (1.25, 1.5):
         scene = scenes.hydrostatic(neighbor_room=room, **ARGS)
         search = jaxsph.solver.search_for(scene.config)
-        assert search.capacity_multiplier == room
+        assert search.grid.capacity_multiplier == room
         lists[room] = driver._allocate(search, scene.state)
     a, b = lists[1.25], lists[1.5]
     assert b.max_occupancy >= 1.15 * a.max_occupancy and b.cell_list_capacity >= 1.15 * a.cell_list_capacity

@@ -17,7 +17,7 @@ STEPS = 120  # 0.06 s at dt = 5e-4 s
 
 def run_steps(scene, n=STEPS, chunk=40):
     search = solver.search_for(scene.config)
-    nbrs = search.allocate(scene.state.xi, scene.state.zeta)
+    nbrs = search.allocate(scene.state.xi, scene.state.zeta, scene.params.bathymetry)
     s = scene.state
     for _ in range(n // chunk):
         (s, nbrs), info = solver.simulate_jit(scene.config, scene.params, s, nbrs, chunk)
@@ -328,6 +328,50 @@ def test_physical_kernel_holds_a_bed_the_frame_kernel_cannot():
     assert e["l2"] < 0.003, e
     fluid = np.asarray(s.kind) == 0
     assert np.max(np.hypot(np.asarray(s.u), np.asarray(s.v))[fluid]) < 2.0
+
+
+def test_physical_search_lists_the_physical_support_and_follows_a_physical_skin():
+    """kernel_frame "physical": the search runs on (x, y) = (xi, zeta + h(xi)) (solver.KernelSearch)
+    in the (xi, zeta) box widened by kernel_relief, so each row holds exactly the pairs within the
+    physical 2h + skin (brute force), its slots a fraction of a frame search's out to kernel_reach
+    x 2h (which the step would compact to the same pairs); its skin is a physical displacement:
+    moving every particle by 0.4 skin along the bed keeps the list, by 0.6 skin rebuilds it, and so
+    does a shift of 0.3 skin in xi at fixed zeta (a frame search would keep its list). A
+    physical search without the bathymetry, or over a bed outside kernel_relief, is refused."""
+    import dataclasses
+
+    from jaxsph.neighbors import NeighborSearch
+
+    sc = scenes.hydrostatic(rsin=24.0, d0=2.5, kernel_frame="physical", **jaxsph.STILL_WATER)
+    cfg, b = sc.config, sc.params.bathymetry
+    lo, hi = cfg.kernel_relief
+    assert lo == pytest.approx(-24.0 - 5.0, abs=0.01) and hi == pytest.approx(24.0 + 5.0, abs=0.01)
+    search = solver.search_for(cfg)
+    assert search.physical and search.grid.cutoff == pytest.approx(2 * cfg.h)
+    nb = search.allocate(sc.state.xi, sc.state.zeta, b)
+    x, y = (np.asarray(a) for a in co.to_physical(sc.state.xi, sc.state.zeta, b))
+    n = x.size
+    dist = np.hypot(x[None] - x[:, None], y[None] - y[:, None])
+    want = [set(np.nonzero((dist[i] < 2 * cfg.h + search.grid.skin) & (np.arange(n) != i))[0]) for i in range(n)]
+    idx = np.asarray(nb.idx)
+    assert [set(r[r < n]) for r in idx] == want
+    frame = NeighborSearch(cfg.box_lower, cfg.box_upper, 2 * cfg.h * cfg.kernel_reach, skin=search.grid.skin)
+    wide = frame.allocate(sc.state.xi, sc.state.zeta)
+    assert idx.shape[1] < 0.3 * wide.idx.shape[1], (idx.shape, wide.idx.shape)
+    hp = np.asarray(b.dh(sc.state.xi))
+    step = lambda f: f * search.grid.skin / np.sqrt(1 + hp * hp)  # a physical displacement f skin along the bed
+    for f, rebuilt in ((0.4, False), (0.6, True)):
+        xi = sc.state.xi + step(f)
+        zeta = sc.state.zeta + (np.asarray(b.h(sc.state.xi)) - np.asarray(b.h(xi))) + hp * step(f)
+        assert bool(search.grid.needs_rebuild(*search.positions(xi, zeta, b), nb)) == rebuilt, f
+    xi = sc.state.xi + 0.3 * search.grid.skin  # along xi at fixed zeta: 0.3 skin in the frame, up to
+    assert not bool(frame.needs_rebuild(xi, sc.state.zeta, wide))  # 0.3 sqrt(1 + h'^2) = 0.95 skin physically
+    assert bool(search.grid.needs_rebuild(*search.positions(xi, sc.state.zeta, b), nb))
+    with pytest.raises(ValueError, match="needs the bathymetry"):
+        search.allocate(sc.state.xi, sc.state.zeta)
+    tight = solver.search_for(dataclasses.replace(cfg, kernel_relief=(0.0, 0.0)))
+    with pytest.raises(ValueError, match="kernel_relief"):
+        tight.allocate(sc.state.xi, sc.state.zeta, b)
 
 
 def test_reprojection_holds_a_still_tank_at_the_force_limit():

@@ -96,8 +96,9 @@ def tank_config(width, wall_top, d0, layers, bathymetry=None, headroom=None, **k
     reaches ``headroom`` above the wall tops (default 4 (layers + 2) d0: a particle thrown higher
     stops the run) and (bed_rows + 2) d0 below zeta = 0; bed_rows, the wall rows below the bed
     (``column_particles(bed_layers=)``), are ``layers``, or with ``kernel_frame`` "physical" in
-    ``kw`` enough for the physical support (``bed_layers``), whose ``kernel_slope`` is then set from
-    the bed (``with_kernel_slope``). One sampling of the bed's |h'| serves both."""
+    ``kw`` enough for the physical support (``bed_layers``), whose ``kernel_slope`` and
+    ``kernel_relief`` are then set from the bed (``with_physical_search``): one sampling of the bed
+    (``bed_range``) serves all three."""
     h_over_d0 = kw.get("h_over_d0", Config.__dataclass_fields__["h_over_d0"].default)
     if np.isfinite(h_over_d0) and np.ceil(2 * h_over_d0 - 1e-9) > layers:
         raise ValueError(f"h_over_d0 = {h_over_d0}: the kernel support 2h reaches past the {layers} wall layers "
@@ -105,11 +106,11 @@ def tank_config(width, wall_top, d0, layers, bathymetry=None, headroom=None, **k
     margin = (layers + 2) * d0
     headroom = 4 * margin if headroom is None else headroom
     physical = bathymetry is not None and kw.get("kernel_frame", "computational") == "physical"
-    slope = largest_slope(bathymetry, -margin, width + margin, d0) if physical else 0.0
+    slope, relief = bed_range(bathymetry, -margin, width + margin, d0) if physical else (0.0, (0.0, 0.0))
     rows = bed_layers(layers, h_over_d0, slope) if physical else layers
     config = Config(d0=d0, box_lower=(-margin, -(rows + 2) * d0), box_upper=(width + margin, wall_top + headroom),
                     walls=(0.0, width, 0.0), **kw)
-    return (with_kernel_slope(config, slope) if physical else config), rows
+    return (with_physical_search(config, slope, relief) if physical else config), rows
 
 
 def bed_layers(layers, h_over_d0, slope) -> int:
@@ -120,26 +121,30 @@ def bed_layers(layers, h_over_d0, slope) -> int:
     return max(layers, int(np.ceil(2 * h_over_d0 * np.sqrt(1 + slope * slope) - 1e-9)))
 
 
-def largest_slope(bathymetry, lo, hi, d0) -> float:
-    """max |h'(x)| over lo <= x <= hi, sampled at d0 / 8."""
-    x = np.arange(lo, hi + d0 / 8, d0 / 8)
-    return float(np.max(np.abs(np.asarray(bathymetry.dh(jnp.asarray(x))))))
+def bed_range(bathymetry, lo, hi, d0) -> tuple[float, tuple[float, float]]:
+    """(max |h'|, (min h, max h)) of the bed over lo <= x <= hi, sampled at d0 / 8."""
+    x = jnp.asarray(np.arange(lo, hi + d0 / 8, d0 / 8))
+    h = np.asarray(bathymetry.h(x))
+    return float(np.max(np.abs(np.asarray(bathymetry.dh(x))))), (float(h.min()), float(h.max()))
 
 
-def with_kernel_slope(config: Config, slope) -> Config:
-    """``config`` with ``kernel_slope`` set to 1.01 x the bed's largest |h'| over the search box,
-    ``slope``, where ``kernel_frame`` is "physical" and it is 0; ValueError where it was given
-    below that (the neighbor search would miss pairs of the physical support: by the mean value
-    theorem a pair 2h apart is at most (s + sqrt(s^2 + 4)) h apart in the frame, s the largest
-    |h'| between them)."""
+def with_physical_search(config: Config, slope, relief) -> Config:
+    """``config`` with the bed's extent for a physical kernel (``kernel_frame`` "physical"):
+    ``kernel_slope`` 1.01 x its largest |h'| over the search box, ``slope`` (where it is 0;
+    ValueError where it was given below that: the multigrid's stencils would miss pairs, since by
+    the mean value theorem a pair 2h apart is at most (s + sqrt(s^2 + 4)) h apart in the frame, s
+    the largest |h'| between them), and ``kernel_relief`` (h_min, h_max) ``relief`` widened by 2 d0
+    each way (where it is (0, 0)), the zeta range the physical search box adds."""
     if config.kernel_frame != "physical" or not config.transform:
         return config
     slope = 1.01 * slope
     if config.kernel_slope == 0.0:
-        return dataclasses.replace(config, kernel_slope=slope)
-    if config.kernel_slope < slope * (1 - 1e-9):
+        config = dataclasses.replace(config, kernel_slope=slope)
+    elif config.kernel_slope < slope * (1 - 1e-9):
         raise ValueError(f"kernel_slope = {config.kernel_slope} is below the bed's largest |h'| x 1.01 = {slope:.4g}: "
-                         "the neighbor search would miss pairs of the physical kernel (0 sets it from the bed)")
+                         "the multigrid's stencils would miss pairs of the physical kernel (0 sets it from the bed)")
+    if tuple(config.kernel_relief) == (0.0, 0.0):
+        config = dataclasses.replace(config, kernel_relief=(relief[0] - 2 * config.d0, relief[1] + 2 * config.d0))
     return config
 
 
