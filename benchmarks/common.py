@@ -106,12 +106,14 @@ def operator_setup(config):
 
     def setup(s, nb, params):
         vol = jnp.full(s.xi.shape, config.d0**2, s.xi.dtype)
-        pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h, slots=solver.pair_slots(config, nb))
+        b = params.bathymetry
+        physical = config.transform and config.kernel_frame == "physical"  # the kernel round in (x, y)
+        kernel = dict(y_kernel=co.to_physical(s.xi, s.zeta, b)[1], hp=b.dh(s.xi)) if physical else {}
+        pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h, slots=solver.pair_slots(config, nb), **kernel)
         c = op.corrected_kernel_gradient(pr)
         g1 = op.first_order_gradient_stencil(pr, c)
         sec = (op.sph2(pr, c, max_spread=config.max_stencil_spread).second if config.scheme == "2nd-1st"
                else op.espanol_revenga_stencil(pr))
-        b = params.bathymetry
         return co.laplacian_stencil(sec, g1, b.dh(s.xi), b.d2h(s.xi)).coef, g1.coef
 
     return setup
@@ -141,14 +143,14 @@ def developed(scene, steps: int, room: float = 1.3):
     from jaxsph import solver
     from jaxsph.driver import _allocate
 
-    search = solver.search_for(scene.config)
-    nb = _allocate(search, scene.state)
+    search, b = solver.search_for(scene.config), scene.params.bathymetry
+    nb = _allocate(search, scene.state, bathymetry=b)
     config = solver.size_multigrid(scene.config, scene.state, nb)
     (s, nb), _ = solver.simulate_jit(config, scene.params, scene.state, nb, steps)
     if int(s.status):
         raise RuntimeError(f"developing {scene.name} stopped (status {int(s.status)})")
-    nb = _allocate(search, s)
-    nb = _allocate(search, s, capacity=int(np.ceil(room * nb.idx.shape[1])))
+    nb = _allocate(search, s, bathymetry=b)
+    nb = _allocate(search, s, capacity=int(np.ceil(room * nb.idx.shape[1])), bathymetry=b)
     return solver.size_multigrid(config, s, nb), s, nb, search
 
 
@@ -175,7 +177,7 @@ def step_split(scene, steps: int) -> dict:
 
     best = lambda fn, *a: timeit(fn, *a, repeats=3)[1]
     search = solver.search_for(config)
-    nb = search.allocate(scene.state.xi, scene.state.zeta)
+    nb = search.allocate(scene.state.xi, scene.state.zeta, params.bathymetry)
     config = solver.size_multigrid(config, scene.state, nb)  # the multigrid levels jaxsph.run gives
     t0 = time.perf_counter()
     (s, nb), info = jax.block_until_ready(solver.simulate_jit(config, params, scene.state, nb, steps))
@@ -191,8 +193,8 @@ def step_split(scene, steps: int) -> dict:
     solve_ppe = solver.ppe_solver(config)
     t_ppe = best(jax.jit(lambda g: solve_ppe(cap["ppe"], g, s.xi, s.zeta)), s.p)
     t_setup = best(jax.jit(setup), s, nb, params)
-    t_reuse = best(jax.jit(search.update), s.xi, s.zeta, nb)
-    t_rebuild = best(_rebuild_jit, search, s, nb)
+    t_reuse = best(jax.jit(search.update), s.xi, s.zeta, nb, params.bathymetry)
+    t_rebuild = best(_rebuild_jit, search, s, nb, params.bathymetry)
     it = np.asarray(info["ppe_iterations"])
     return dict(particles=n, ms_per_step=1e3 * wall, us_per_particle_step=1e6 * wall / n, steps_per_s=1 / wall,
                 compile_s=first - wall * steps, ppe_iterations_mean=float(it.mean()),
@@ -221,9 +223,10 @@ def alternate(scenes: dict, steps: int, repeats: int, slots: float = 1.0) -> dic
     cases = {}
     for name, sc in scenes.items():
         search = solver.search_for(sc.config)
-        nb = _allocate(search, sc.state)
+        nb = _allocate(search, sc.state, bathymetry=sc.params.bathymetry)
         if slots != 1.0:
-            nb = _allocate(search, sc.state, capacity=int(np.ceil(slots * nb.idx.shape[1])))
+            nb = _allocate(search, sc.state, capacity=int(np.ceil(slots * nb.idx.shape[1])),
+                           bathymetry=sc.params.bathymetry)
         t0 = time.perf_counter()
         _, info = jax.block_until_ready(solver.simulate_jit(sc.config, sc.params, sc.state, nb, steps))
         cases[name] = dict(scene=sc, nbrs=nb, first=time.perf_counter() - t0, times=[],
