@@ -145,10 +145,11 @@ class Config:
     stencils (``kernel_reach``). The
     dynamic stabilizer and the contact then measure physical distances too, and push along physical
     wall normals (``stabilization.physical_geometry``): the frame's distance fired the stabilizer on
-    a pair 1.07 d0 apart by the wall of the R = 20 cm tank, which set off the mode below; the
-    paper's tank at R = 20 cm stays still over 1 s at d0 = 1.25, 1 and 0.5 cm where the frame's
-    kernel loses a particle by 0.65 / 0.8 / 0.2 s, but over 10 s at d0 = 1.25 cm a surface mode by
-    the wall still grows, at 8.3 s (benchmarks/README.md "A kernel round in the physical frame").
+    a pair 1.07 d0 apart by the wall of the R = 20 cm tank at 8.19 s, which set off a surface mode
+    that crossed the bed at 8.3 s. The paper's tank at R = 20 cm then stays still over 1 s at d0 =
+    1.25, 1 and 0.5 cm where the frame's kernel loses a particle by 0.65 / 0.8 / 0.2 s, and over the
+    paper's 10 s at d0 = 1.25 cm (L2 0.036 %; benchmarks/README.md "A kernel round in the physical
+    frame", "The stabilizer's distance").
     relaxation_target: the density the relaxation term of eq. (11) aims at, "lattice" (default,
     rho0_ref, the paper) or "initial" (each particle's kernel density of its first step, kept in
     State.rho_target): the scene's initial lattice is then at rest for the term, so the rows
