@@ -13,6 +13,7 @@ import contextlib
 import dataclasses
 import json
 import math
+import os
 import signal
 import sys
 import threading
@@ -154,15 +155,26 @@ def check_resumable(path, scene, snap):
                          f"from the file) or write a new file")
 
 
+def _terminate(code: int):
+    """Ends the process at once with ``code``, as the default SIGTERM would, once the last good
+    state is written: a SystemExit would wait for the chunk XLA is still computing (the exit joins
+    it; a diverging chunk's slow solves held a killed run for five minutes)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 @contextlib.contextmanager
 def _keeping_last_good(save):
     """Runs the block with SIGTERM (a plain `kill`, a batch system's time limit) raised as
     SystemExit(143) in the main thread (a handler the caller installed is left alone); on any
     exception but SimulationError (already diagnosed and written) calls ``save(exception)``, then
-    re-raises it."""
+    re-raises it, except after that SIGTERM, which then ends the process (``_terminate``)."""
     own = threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    terminated = []
 
     def stop(signum, frame):
+        terminated.append(128 + signum)
         raise SystemExit(128 + signum)
 
     if own:
@@ -173,6 +185,8 @@ def _keeping_last_good(save):
         raise
     except BaseException as e:
         save(e)
+        if terminated:
+            _terminate(terminated[0])
         raise
     finally:
         if own:

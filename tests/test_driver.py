@@ -95,10 +95,18 @@ def test_an_interrupt_writes_the_last_chunk_and_resume_ends_as_uninterrupted(how
             signal.raise_signal(signal.SIGTERM)
         return real(*a, **k)
 
+    ended = []
+
+    def terminate(code):  # the process's end after a SIGTERM (os._exit), held here
+        ended.append(code)
+        raise SystemExit(code)
+
     monkeypatch.setattr(driver, "simulate_jit", interrupted)
+    monkeypatch.setattr(driver, "_terminate", terminate)
     out = tmp_path / "interrupted.h5"
     with pytest.raises(SystemExit if how == "sigterm" else KeyboardInterrupt) as err:
         jaxsph.run(scenes.hydrostatic(**ARGS), T_END, out, chunk=CHUNK, progress=False)
+    assert ended == ([143] if how == "sigterm" else [])
     if how == "sigterm":
         assert err.value.code == 143
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # restored
@@ -111,6 +119,31 @@ def test_an_interrupt_writes_the_last_chunk_and_resume_ends_as_uninterrupted(how
         np.testing.assert_array_equal(np.asarray(getattr(resumed, k)), np.asarray(getattr(final, k)))
     np.testing.assert_array_equal(io.read_diagnostics(out)["step"], np.arange(1, 201))
     assert "stopped" not in io.read_attrs(out)
+
+
+def test_sigterm_ends_a_run_at_once_in_the_middle_of_a_long_chunk(tmp_path):
+    """`kill` (SIGTERM) of `jaxsph run` while XLA computes a chunk of 100,000 steps (minutes):
+    the initial state is the last snapshot, the file says it was interrupted, and the process
+    ends with 143 within 60 s of the signal (before os._exit, the exit waited for the chunk)."""
+    out = tmp_path / "long.h5"
+    cmd = [sys.executable, "-m", "jaxsph.cli", "run", "hydrostatic", "--out", str(out), "--t-end", "50",
+           "--chunk", "100000"] + [f"{k}={v}" for k, v in ARGS.items()]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and not out.exists():
+        time.sleep(0.2)
+    time.sleep(20)  # into the chunk (its compilation takes ~5-15 s here)
+    assert proc.poll() is None, proc.stderr.read()[-2000:]
+    t0 = time.time()
+    proc.send_signal(signal.SIGTERM)
+    try:
+        code = proc.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        pytest.fail("the run was still computing 60 s after SIGTERM")
+    assert code == 143 and time.time() - t0 < 60
+    assert io.read_snapshot(out)["step"] == 0
+    assert "interrupted at t = 0 s" in io.read_attrs(out)["stopped"]
 
 
 def test_resume_refuses_a_file_of_another_run(uninterrupted, tmp_path):
