@@ -75,7 +75,8 @@ def measure(make, develop: int, steps: int, rounds: int, variants: dict = MATERI
         _, cap = jax.jit(lambda c, p: solver.make_step(config)(c, p, capture=True))((s1, nb), sc.params)
         solve = jax.jit(lambda g, cap=cap, st=s1, sv=solver.ppe_solver(config): sv(cap["ppe"], g, st.xi, st.zeta)[0])
         res = solve(s1.p)
-        rebuild = jax.jit(lambda s, nb: search._rebuild(search._shifted(s.xi, s.zeta), nb))
+        rebuild = jax.jit(lambda s, nb, b=sc.params.bathymetry: search.grid._rebuild(
+            search.grid._shifted(*search.positions(s.xi, s.zeta, b)), nb))
         rebuilds[v] = lambda s, nb, f=rebuild: f(s, nb).idx
         rebuilds[v](s, nb)  # traced now, under this variant's setting
         chunks[v], solves[v] = chunk, (lambda solve=solve, guess=s1.p: solve(guess).x)  # this variant's state

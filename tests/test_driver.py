@@ -351,10 +351,10 @@ def test_forced_overflow_reallocates_or_stops(tmp_path, monkeypatch):
     real = driver._allocate
     calls = []
 
-    def tight(search, s, capacity=None, cells=None):
-        nb = real(search, s, capacity, cells)
+    def tight(search, s, capacity=None, cells=None, bathymetry=None):
+        nb = real(search, s, capacity, cells, bathymetry)
         if not calls:  # first list far too small: every chunk overflows until re-allocated
-            nb = driver.with_capacity(search, s, nb, nb.max_occupancy // 2)
+            nb = driver.with_capacity(search, s, nb, nb.max_occupancy // 2, bathymetry)
         calls.append(nb.max_occupancy)
         return nb
 
