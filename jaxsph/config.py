@@ -135,14 +135,13 @@ class Config:
     round in (x, y), its gradient mapped to the frame by the chain rule (``operators.pairs``); the
     corrected operators are still assembled on the frame's offsets, hence as exact in (xi, zeta),
     and c_trans (eq. 17) maps them as before (scheme "2nd-1st" only: 0th-0th's operators assume a
-    round support in the frame). The neighbor search then reaches kernel_reach x 2h in the frame,
-    with kernel_slope the largest |h'| it must cover (the scenes set it from their bed, and lay
-    enough wall rows below it to fill the physical support, ``scenes.tank.bed_layers``). The
-    neighbor search then runs on the physical positions (x, y) = (xi, zeta + h(xi)), cutoff 2h + skin
-    (``solver.KernelSearch``), in the box of (xi, zeta) with its zeta range widened by kernel_relief
-    = (h_min, h_max), the bed's range over the box (the scenes set it; a bed outside it puts particles
-    outside the search box, which stops the run); kernel_slope then only sizes the multigrid's
-    stencils (``kernel_reach``). The
+    round support in the frame). The neighbor search then runs on the physical positions (x, y) =
+    (xi, zeta + h(xi)), cutoff 2h + skin (``solver.KernelSearch``), in the box of (xi, zeta) with its
+    zeta range widened by kernel_relief = (h_min, h_max), the bed's range over the box (a bed outside
+    it puts particles outside the search box, which stops the run); kernel_slope, the bed's largest
+    |h'|, sizes the multigrid's stencils to a pair's reach in the frame (``kernel_reach``). The
+    scenes set both from their bed and lay enough wall rows below it to fill the physical support
+    (``scenes.tank.tank_config``, ``bed_layers``). The
     dynamic stabilizer and the contact then measure physical distances too, and push along physical
     wall normals (``stabilization.physical_geometry``): the frame's distance fired the stabilizer on
     a pair 1.07 d0 apart by the wall of the R = 20 cm tank at 8.19 s, which set off a surface mode

@@ -118,6 +118,8 @@ def test_both_schemes_run(report):
     (dict(kernel_frame="physical", scheme="0th-0th"), "kernel_frame 'physical' needs scheme '2nd-1st'"),
     (dict(kernel_frame="physical", kernel_slope=0.5), r"kernel_slope = 0.5 is below the bed's largest \|h'\|"),
     (dict(kernel_slope=-1.0), "kernel_slope must be a slope"),
+    (dict(kernel_frame="physical", kernel_relief=(3.0, -3.0)), r"kernel_relief must be \(h_min, h_max\)"),
+    (dict(kernel_relief=(0.0, float("nan"))), "kernel_relief must be"),
 ])
 def test_bad_scene_parameters(kw, match):
     with pytest.raises(ValueError, match=match):
