@@ -107,7 +107,7 @@ def operator_setup(config):
     def setup(s, nb, params):
         vol = jnp.full(s.xi.shape, config.d0**2, s.xi.dtype)
         b = params.bathymetry
-        physical = config.transform and config.kernel_frame == "physical"  # the kernel round in (x, y)
+        physical = config.physical_kernel  # the kernel round in (x, y)
         kernel = dict(y_kernel=co.to_physical(s.xi, s.zeta, b)[1], hp=b.dh(s.xi)) if physical else {}
         pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h, slots=solver.pair_slots(config, nb), **kernel)
         c = op.corrected_kernel_gradient(pr)

@@ -438,13 +438,19 @@ class Config:
         return self.h_over_d0 * self.d0
 
     @property
+    def physical_kernel(self) -> bool:
+        """True where the kernel is round in the physical frame: ``kernel_frame`` "physical" with the
+        transform on (without it the two frames coincide)."""
+        return self.transform and self.kernel_frame == "physical"
+
+    @property
     def kernel_reach(self) -> float:
         """The computational-frame distance, in units of the support 2h, out to which the kernel
         reaches: 1, or with ``kernel_frame`` "physical" the largest singular value of the map
         d(x, y)/d(xi, zeta) = [[1, 0], [h', 1]] at |h'| = kernel_slope, (s + sqrt(s^2 + 4)) / 2
         (2.86 at s = 2.51: the physical circle of radius 2h is an ellipse in the frame, of the
         same area, det J = 1)."""
-        if self.kernel_frame != "physical" or not self.transform:  # (without the transform the frames coincide)
+        if not self.physical_kernel:
             return 1.0
         s = float(self.kernel_slope)
         return 0.5 * (s + float(np.sqrt(s * s + 4.0)))

@@ -86,7 +86,7 @@ def search_for(config: Config) -> KernelSearch:
     """The neighbor search a configuration implies (cutoff 2h, skin in units of d0, spare capacity
     ``Config.neighbor_room``): in (xi, zeta), or with ``kernel_frame`` "physical" in (x, y) over the
     box widened by ``kernel_relief``."""
-    physical = config.transform and config.kernel_frame == "physical"
+    physical = config.physical_kernel
     lower, upper = config.box_lower, config.box_upper
     if physical:
         lo, hi = config.kernel_relief
@@ -231,7 +231,7 @@ def make_step(config: Config):
         else:
             hp = jnp.zeros_like(s.xi)
             y_phys = s.zeta
-        physical_kernel = config.transform and config.kernel_frame == "physical"  # round in (x, y), not (xi, zeta)
+        physical_kernel = config.physical_kernel  # round in (x, y), not (xi, zeta)
         pr = op.pairs(s.xi, s.zeta, vol, nbrs.idx, jnp.asarray(h, dtype), slots=pair_slots(config, nbrs),
                       y_kernel=y_phys if physical_kernel else None, hp=hp if physical_kernel else None)
         corr = op.corrected_kernel_gradient(pr, **guard)

@@ -135,7 +135,7 @@ def with_physical_search(config: Config, slope, relief) -> Config:
     the mean value theorem a pair 2h apart is at most (s + sqrt(s^2 + 4)) h apart in the frame, s
     the largest |h'| between them), and ``kernel_relief`` (h_min, h_max) ``relief`` widened by 2 d0
     each way (where it is (0, 0)), the zeta range the physical search box adds."""
-    if config.kernel_frame != "physical" or not config.transform:
+    if not config.physical_kernel:
         return config
     slope = 1.01 * slope
     if config.kernel_slope == 0.0:
