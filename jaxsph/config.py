@@ -250,7 +250,9 @@ class Config:
     tank whose particle crosses the bed has failed); the dam-break scenes turn it on: their spray
     falls onto the bed faster than the pressure and the dynamic stabilizer stop it at the adaptive
     step (benchmarks/README.md "Accuracy against cost").
-    Time step: adaptive_dt with courant (|v| dt / d0 <= courant) and the viscous and force limits;
+    Time step: adaptive_dt with courant (|v| dt / d0 <= courant), the viscous limit
+    (nu dt / d0^2 <= 0.125) and the force limit dt <= force_number sqrt(h / g) (METHOD.md §9;
+    0.25 by default; the still tank at its force limit with LONG_STEP is where this binds);
     dt_min a floor below which the run stops.
     gauges: ((name, x), ...) water-level gauges recorded every step (jaxsph.gauges: a column
     integral of fluid volume under a 1D M4 kernel of smoothing length gauge_h d0 [x d0]).
@@ -327,6 +329,7 @@ class Config:
     wall_guard: bool = False
     adaptive_dt: bool = False
     courant: float = 0.2
+    force_number: float = 0.25
     dt_min: float = 0.0
     gauges: tuple[tuple[str, float], ...] = ()
     gauge_h: float = 1.0
@@ -405,7 +408,7 @@ class Config:
             raise ValueError(f"Config.free_surface_width must be in [0, beta = {self.free_surface_beta!r}), "
                              f"got {w!r}")
         for name in ("ppe_tol", "ppe_accept", "reproject_tol", "xsph_eps", "ds_distance", "ds_kappa", "shifting_coeff",
-                     "shifting_cap", "courant", "max_cond"):
+                     "shifting_cap", "courant", "force_number", "max_cond"):
             _positive(name, getattr(self, name))
         if not (self.max_stencil_spread >= 1):  # a spread is never below its sum; inf turns the check off
             raise ValueError(f"Config.max_stencil_spread must be >= 1 (or inf: off), got {self.max_stencil_spread!r}")

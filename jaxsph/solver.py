@@ -200,6 +200,16 @@ def relaxation_target(config: Config, previous, rho, rho0_ref):
     return jnp.where(previous > 0, previous, rho)
 
 
+def adaptive_dt(config: Config, params: Params, speed):
+    """The adaptive step [s] (METHOD.md §9): params.dt capped by the Courant limit courant d0 / |v|max,
+    the viscous limit 0.125 d0^2 / nu and the force limit force_number sqrt(h / g); speed: the fastest
+    fluid particle's speed (a scalar, the scene's length unit per s)."""
+    d0, h = config.d0, config.h
+    dt = jnp.minimum(params.dt, config.courant * d0 / jnp.maximum(speed, 1e-30))
+    dt = jnp.minimum(dt, 0.125 * d0 * d0 / jnp.maximum(params.nu, 1e-30))
+    return jnp.minimum(dt, config.force_number * jnp.sqrt(h / jnp.maximum(params.gravity, 1e-30)))
+
+
 def make_step(config: Config):
     """Returns step((state, nbrs), params) -> ((state, nbrs), info), pure and jittable."""
     search = search_for(config)
@@ -245,12 +255,8 @@ def make_step(config: Config):
         else:
             lap = op.Stencil(pr.idx, second.coef[..., :1] + second.coef[..., 1:2])
 
-        # time step: fixed, or adaptive from Courant, viscous and force limits (METHOD.md §9)
         if config.adaptive_dt:
-            speed = jnp.max(jnp.where(fluid, kernels.safe_hypot(s.u, s.v), 0.0))
-            dt = jnp.minimum(params.dt, config.courant * d0 / jnp.maximum(speed, 1e-30))
-            dt = jnp.minimum(dt, 0.125 * d0 * d0 / jnp.maximum(params.nu, 1e-30))
-            dt = jnp.minimum(dt, 0.25 * jnp.sqrt(h / jnp.maximum(params.gravity, 1e-30)))
+            dt = adaptive_dt(config, params, jnp.max(jnp.where(fluid, kernels.safe_hypot(s.u, s.v), 0.0)))
         else:
             dt = jnp.asarray(params.dt, dtype)
 

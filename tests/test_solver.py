@@ -2,6 +2,7 @@
 import dataclasses
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -120,6 +121,7 @@ def test_both_schemes_run(report):
     (dict(kernel_slope=-1.0), "kernel_slope must be a slope"),
     (dict(kernel_frame="physical", kernel_relief=(3.0, -3.0)), r"kernel_relief must be \(h_min, h_max\)"),
     (dict(kernel_relief=(0.0, float("nan"))), "kernel_relief must be"),
+    (dict(force_number=0.0), "force_number must be > 0"),
 ])
 def test_bad_scene_parameters(kw, match):
     with pytest.raises(ValueError, match=match):
@@ -374,6 +376,20 @@ def test_physical_search_lists_the_physical_support_and_follows_a_physical_skin(
     tight = solver.search_for(dataclasses.replace(cfg, kernel_relief=(0.0, 0.0)))
     with pytest.raises(ValueError, match="kernel_relief"):
         tight.allocate(sc.state.xi, sc.state.zeta, b)
+
+
+def test_adaptive_step_takes_the_tightest_of_its_limits():
+    """solver.adaptive_dt (METHOD.md §9): the bound params.dt, Courant courant d0 / |v|, viscous
+    0.125 d0^2 / nu, force force_number sqrt(h / g), each binding in turn."""
+    sc = scenes.hydrostatic(**COARSE)
+    cfg, par = sc.config, sc.params
+    force = 0.25 * np.sqrt(cfg.h / 980.0)
+    dt = lambda c, p, v: float(solver.adaptive_dt(c, p, jnp.asarray(v)))
+    assert dt(cfg, par._replace(dt=1e-4), 0.0) == pytest.approx(1e-4)  # the bound
+    assert dt(cfg, par._replace(dt=1.0), 0.0) == pytest.approx(force)  # still water: the force limit
+    assert dt(dataclasses.replace(cfg, force_number=0.1), par._replace(dt=1.0), 0.0) == pytest.approx(0.4 * force)
+    assert dt(cfg, par._replace(dt=1.0), 100.0) == pytest.approx(0.2 * cfg.d0 / 100.0)  # Courant
+    assert dt(cfg, par._replace(dt=1.0, nu=100.0), 0.0) == pytest.approx(0.125 * cfg.d0**2 / 100.0)  # viscous
 
 
 def test_reprojection_holds_a_still_tank_at_the_force_limit():
