@@ -133,7 +133,8 @@ DRIVER_SET = ("support_slots", "multigrid_capacity")
 def check_resumable(path, scene, snap):
     """ValueError unless ``path`` holds a run of ``scene`` as built now: the same scene name,
     particle count, parameters (but ``RESUME_FREE``) and Config (but ``DRIVER_SET``), compared as
-    stored (JSON). A run resumed with other settings would continue the file's particles with
+    stored (JSON); a Config field newer than the file is compared with its default, the behaviour
+    the file's version had. A run resumed with other settings would continue the file's particles with
     another spacing, kernel or solver: neither run, and no longer the exact continuation."""
     stored = io.read_run(path)
     if stored["scene"] != scene.name:
@@ -141,11 +142,17 @@ def check_resumable(path, scene, snap):
     now = json.loads(json.dumps(io.strict_json({"parameters": scene.parameters,
                                                  "config": dataclasses.asdict(scene.config)}), default=str))
     diff = {}
+    # a Config field the file lacks is newer than the file: its default is the behaviour the file ran with
+    defaults = json.loads(json.dumps(io.strict_json({f.name: f.default for f in dataclasses.fields(scene.config)
+                                                      if f.default is not dataclasses.MISSING}), default=str))
     for part, free in (("parameters", RESUME_FREE), ("config", DRIVER_SET)):
         a, b = stored[part], now[part]
-        for k in sorted(set(a) & set(b)):  # a field only one side has: a file from another version
+        if part == "config":
+            a = {**{k: defaults[k] for k in set(b) - set(a) if k in defaults}, **a}
+        for k in sorted(set(a) & set(b)):  # a field only the file has: one a later version dropped
             if k not in free and k not in diff and a[k] != b[k]:
-                diff[k] = f"{k} = {a[k]!r} in the file, {b[k]!r} now"
+                where = "in the file" if k in stored[part] else "by default in the file's version"
+                diff[k] = f"{k} = {a[k]!r} {where}, {b[k]!r} now"
     n_file, n_now = int(np.size(snap["xi"])), int(np.size(scene.state.xi))
     if n_file != n_now:
         diff["particles"] = f"{n_file} particles in the file, {n_now} now"

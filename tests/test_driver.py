@@ -162,6 +162,22 @@ def test_resume_refuses_a_file_of_another_run(uninterrupted, tmp_path):
     assert path.read_bytes() == copy.read_bytes()  # untouched
 
 
+def test_resume_compares_a_field_newer_than_the_file_with_its_default(uninterrupted, tmp_path):
+    """A file written before a Config field existed ran with that field's default: resuming it
+    with another value is refused, naming the field; with the default it is accepted."""
+    path, _ = uninterrupted
+    old = tmp_path / "old.h5"
+    old.write_bytes(path.read_bytes())
+    with h5py.File(old, "r+") as f:  # the file of a version without Config.force_number
+        stored = json.loads(f.attrs["config"])
+        del stored["config"]["force_number"]
+        f.attrs["config"] = json.dumps(stored)
+    snap = io.read_snapshot(old)
+    driver.check_resumable(old, scenes.hydrostatic(**ARGS), snap)
+    with pytest.raises(ValueError, match=r"force_number = 0.25 by default in the file's version, 0.1 now"):
+        driver.check_resumable(old, scenes.hydrostatic(force_number=0.1, **ARGS), snap)
+
+
 def test_cli_resume_takes_the_files_parameters_and_refuses_to_overwrite(uninterrupted, tmp_path, capsys):
     """`jaxsph run SCENE --out F --resume` continues F with the parameters it was run with (none
     need repeating; one that disagrees is refused, naming it); without --resume or --overwrite an
