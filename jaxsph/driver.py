@@ -139,12 +139,14 @@ def check_resumable(path, scene, snap):
     stored = io.read_run(path)
     if stored["scene"] != scene.name:
         raise ValueError(f"resume: {path} holds a {stored['scene']!r} run, not {scene.name!r}")
-    now = json.loads(json.dumps(io.strict_json({"parameters": scene.parameters,
-                                                 "config": dataclasses.asdict(scene.config)}), default=str))
+    def as_stored(value):  # as io.create writes it
+        return json.loads(json.dumps(io.strict_json(value), default=str))
+
+    now = as_stored({"parameters": scene.parameters, "config": dataclasses.asdict(scene.config)})
     diff = {}
     # a Config field the file lacks is newer than the file: its default is the behaviour the file ran with
-    defaults = json.loads(json.dumps(io.strict_json({f.name: f.default for f in dataclasses.fields(scene.config)
-                                                      if f.default is not dataclasses.MISSING}), default=str))
+    defaults = as_stored({f.name: f.default for f in dataclasses.fields(scene.config)
+                          if f.default is not dataclasses.MISSING})
     for part, free in (("parameters", RESUME_FREE), ("config", DRIVER_SET)):
         a, b = stored[part], now[part]
         if part == "config":
