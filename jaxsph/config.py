@@ -27,6 +27,7 @@ SURFACE_DEPTHS = ("kernel", "half_spacing")  # the depth of the free-surface Dir
 RELAXATION_TARGETS = ("lattice", "initial")  # the density the PPE's relaxation term aims at
 SURFACE_FRAMES = ("computational", "physical")  # where the free-surface flag's kernel ratio is read
 KERNEL_FRAMES = ("computational", "physical")  # where the kernel's distance is measured
+VISCOUS_LAPLACIANS = ("scheme", "dissipative")  # the viscous term's Laplacian
 NORMAL_WALLS = ("all", "below")  # the wall ghosts the free-surface normal counts
 NEIGHBOR_BUILDS = ("packed", "jax-md")  # how a neighbor-list rebuild packs its pairs (jaxsph.neighbors)
 
@@ -153,6 +154,13 @@ class Config:
     1.25, 1 and 0.5 cm where the frame's kernel loses a particle by 0.65 / 0.8 / 0.2 s, and over the
     paper's 10 s at d0 = 1.25 cm (L2 0.036 %; benchmarks/README.md "A kernel round in the physical
     frame", "The stabilizer's distance").
+    viscous_laplacian: the Laplacian of the predictor's viscous term nu lap(v) (eqs. 8, 19).
+    "scheme" (default, the paper): the scheme's transformed Laplacian, the PPE's. Its SPH(2) rows
+    at a one-sided support (the surface) are not dissipative: an open lattice's has eigenvalues
+    of real part +12 / d0^2 at h' = 0 and +38 / d0^2 at h' = 1.41, so the explicit step grows
+    their modes at nu Re(lambda) whatever dt. "dissipative": eq. (6) on the physical offsets
+    (``operators.dissipative_laplacian_stencil``), every coefficient >= 0, no eigenvalue with a
+    positive real part; first order, and low where the support is cut.
     relaxation_target: the density the relaxation term of eq. (11) aims at, "lattice" (default,
     rho0_ref, the paper) or "initial" (each particle's kernel density of its first step, kept in
     State.rho_target): the scene's initial lattice is then at rest for the term, so the rows
@@ -298,6 +306,7 @@ class Config:
     relaxation_target: str = "lattice"
     free_surface_frame: str = "computational"
     kernel_frame: str = "computational"
+    viscous_laplacian: str = "scheme"
     kernel_slope: float = 0.0
     kernel_relief: tuple = (0.0, 0.0)
     hydrostatic_split: bool = False
@@ -390,6 +399,9 @@ class Config:
         if self.kernel_frame == "physical" and self.scheme != "2nd-1st":
             raise ValueError("Config.kernel_frame 'physical' needs scheme '2nd-1st' (its corrected operators are "
                              f"exact whatever the kernel's shape; 0th-0th's are not), got scheme={self.scheme!r}")
+        if self.viscous_laplacian not in VISCOUS_LAPLACIANS:
+            raise ValueError(f"Config.viscous_laplacian must be one of {VISCOUS_LAPLACIANS}, "
+                             f"got {self.viscous_laplacian!r}")
         if not (np.isfinite(self.kernel_slope) and self.kernel_slope >= 0):
             raise ValueError(f"Config.kernel_slope must be a slope |h'| >= 0, got {self.kernel_slope!r}")
         relief = np.asarray(self.kernel_relief, float)

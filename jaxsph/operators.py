@@ -184,6 +184,20 @@ def laplacian_stencil(p: Pairs) -> Stencil:
     return Stencil(p.idx, (2.0 * p.vol * _rdotgw_over_r2(p))[..., None])
 
 
+def dissipative_laplacian_stencil(p: Pairs, y, h) -> Stencil:
+    """Eq. (6) on the physical offsets: <lap phi>_i = 2 sum_j V_j phi_ij (-W'(r)/r), r = |r_ij|_phys
+    with r_ij = (dx_ij, y_j - y_i), y (N,) the physical heights [length] (the frame's zeta without
+    the transform). -> (N, K, 1), the physical Laplacian with every coefficient >= 0, so its diagonal
+    -sum_j c_ij is negative on every row: an explicit diffusion step with it never amplifies
+    (``Config.viscous_laplacian`` "dissipative"). First-order consistent in a full support; a
+    one-sided support (a free surface) underestimates it, on the dissipative side."""
+    dy = jnp.where(p.mask, y[p.idx] - y[:, None], 0.0)
+    r2 = p.dx * p.dx + dy * dy
+    real = p.mask & (r2 > 0)  # coincident pairs: no direction, no term
+    f = -kernels.dw_over_r(jnp.sqrt(jnp.where(real, r2, 1.0)), h)
+    return Stencil(p.idx, jnp.where(real, 2.0 * p.vol * f, 0.0)[..., None])
+
+
 def espanol_revenga_stencil(p: Pairs) -> Stencil:
     """Eq. (23), 2D: V_j phi_ij (r.grad_w)/r^2 (4 e^I e^J - delta^IJ) -> [phi_xx, phi_yy, phi_xy].
 

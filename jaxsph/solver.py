@@ -278,8 +278,11 @@ def make_step(config: Config):
                                                                  config.free_surface_width), 1.0)
 
         # predictor (eq. 8 transformed, eq. 19); walls are no-slip, v = 0
-        us = s.u + dt * params.nu * lap(s.u)[:, 0]
-        vs = s.v + dt * (params.nu * lap(s.v)[:, 0] - params.gravity)
+        lap_nu = lap  # the viscous term's Laplacian (Config.viscous_laplacian)
+        if config.viscous_laplacian == "dissipative":
+            lap_nu = op.dissipative_laplacian_stencil(pr, y_phys, jnp.asarray(h, dtype))
+        us = s.u + dt * params.nu * lap_nu(s.u)[:, 0]
+        vs = s.v + dt * (params.nu * lap_nu(s.v)[:, 0] - params.gravity)
         # walls: v* = 0 (the paper) or the body-force predictor v_w - g dt (Config.wall_vstar)
         wall_vs = 0.0 if config.wall_vstar == "zero" else -dt * params.gravity
         us, vs = jnp.where(fluid, us, 0.0), jnp.where(fluid, vs, wall_vs)

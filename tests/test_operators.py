@@ -163,6 +163,43 @@ def test_spread_guard_rejects_only_near_singular_or_wrong_signed_laplacian_rows(
     assert np.sum(~bad & (spread > 3)) >= 2  # rows spread wider than a lattice's, rightly signed, are kept
 
 
+def _matrix(stencil, n):
+    """The dense (n, n) matrix of a one-component Stencil (NumPy)."""
+    idx, coef = np.asarray(stencil.idx), np.asarray(stencil.coef)[..., 0]
+    a = np.zeros((n, n))
+    rows = np.repeat(np.arange(n), idx.shape[1])
+    real = idx.ravel() < n
+    np.add.at(a, (rows[real], idx.ravel()[real]), coef.ravel()[real])
+    return a - np.diag(a.sum(1))
+
+
+def test_dissipative_laplacian_is_eq6_on_physical_offsets_and_never_amplifies():
+    """The viscous term's "dissipative" Laplacian: eq. (6) on the physical offsets of a sheared frame
+    (y = zeta + h(xi)), every coefficient >= 0, no eigenvalue with a positive real part, where the
+    transformed SPH(2) Laplacian of the same open lattice has eigenvalues of +12 / d0^2 (h' = 0)
+    and +38 / d0^2 (h' = 1.41): an explicit diffusion step u + dt nu L u that grows its
+    one-sided (surface) rows' modes at a rate nu Re(lambda) whatever dt."""
+    from jaxsph import coordinates as co
+    x, zeta, vol = acc.jittered_lattice(16, 12, 1.0, 0.0)
+    y = zeta + 0.3 * np.sin(2 * np.pi * x / 16)
+    wide = acc.lattice_neighbors(x, zeta, 2.0).idx  # a superset of the physical support's pairs
+    frame = op.pairs(jnp.asarray(x), jnp.asarray(zeta), jnp.asarray(vol), wide, 1.2)
+    phys = op.pairs(jnp.asarray(x), jnp.asarray(y), jnp.asarray(vol), wide, 1.2)
+    lap = op.dissipative_laplacian_stencil(frame, jnp.asarray(y), 1.2)
+    np.testing.assert_allclose(np.asarray(lap.coef), np.asarray(op.laplacian_stencil(phys).coef), rtol=1e-12,
+                               atol=1e-14)
+    assert np.asarray(lap.coef).min() >= 0
+    assert np.max(np.linalg.eigvals(_matrix(lap, x.size)).real) < 1e-12
+    inner = acc.interior(x, zeta, 2.4)  # eq. (6) on a flat lattice: 0.9 % low (its second moment)
+    flat = op.dissipative_laplacian_stencil(frame, jnp.asarray(zeta), 1.2)
+    np.testing.assert_allclose(np.asarray(flat(jnp.asarray(x**2 + zeta**2)))[inner, 0], 4.0, rtol=0.01)
+    c = op.corrected_kernel_gradient(frame)
+    second, grad1 = op.sph2(frame, c).second, op.first_order_gradient_stencil(frame, c)
+    for hp, lo in ((0.0, 10.0), (1.41, 35.0)):
+        sph2 = co.laplacian_stencil(second, grad1, jnp.full(x.size, hp), jnp.zeros(x.size))
+        assert np.max(np.linalg.eigvals(_matrix(sph2, x.size)).real) > lo
+
+
 def test_compact_keeps_the_support_pairs_in_list_order():
     """operators.compact: each row keeps exactly its pairs inside 2h, in the list's order, padding
     after them; truncation is told by ``dropped``; the compacted stencils equal the full ones."""
