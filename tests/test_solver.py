@@ -122,6 +122,7 @@ def test_both_schemes_run(report):
     (dict(kernel_frame="physical", kernel_relief=(3.0, -3.0)), r"kernel_relief must be \(h_min, h_max\)"),
     (dict(kernel_relief=(0.0, float("nan"))), "kernel_relief must be"),
     (dict(force_number=0.0), "force_number must be > 0"),
+    (dict(viscous_laplacian="eq6"), r"viscous_laplacian must be one of \('scheme', 'dissipative'\), got 'eq6'"),
 ])
 def test_bad_scene_parameters(kw, match):
     with pytest.raises(ValueError, match=match):
@@ -411,6 +412,22 @@ def test_reprojection_holds_a_still_tank_at_the_force_limit():
         dataclasses.replace(sc.config, reproject=-1)
     with pytest.raises(ValueError, match="reproject_tol"):
         dataclasses.replace(sc.config, reproject_tol=0.0)
+
+
+def test_dissipative_viscous_laplacian_holds_a_viscous_tank_the_scheme_laplacian_blows_up(report):
+    """Config.viscous_laplacian: the transformed SPH(2) Laplacian's surface rows have eigenvalues of
+    positive real part (here nu Re(lambda) = 670 /s, R = 20 cm, physical kernel, d0 = 2.5 cm, nu
+    = 625 cm^2/s: dt nu / d0^2 = 0.05, inside the viscous limit 0.125), which the explicit
+    predictor grows whatever dt; the dissipative Laplacian (eq. 6 on physical offsets) has none."""
+    speeds = {}
+    for vl in ("scheme", "dissipative"):
+        scene = scenes.hydrostatic(d0=2.5, rsin=20.0, dt=5e-4, nu=625.0, **jaxsph.STILL_WATER, kernel_frame="physical",
+                                   xsph=False, viscous_laplacian=vl)
+        s, info = run_steps(scene, n=40, chunk=40)
+        speeds[vl] = (int(s.status), float(np.nanmax(info["max_speed"])))
+    report(f"viscous tank, 40 steps: (status, fastest cm/s) {speeds}")
+    assert speeds["scheme"][0] != 0 or speeds["scheme"][1] > 100.0
+    assert speeds["dissipative"][0] == 0 and speeds["dissipative"][1] < 1.0
 
 
 def test_bed_roughness_brakes_the_flow_over_the_bed():
