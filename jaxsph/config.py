@@ -27,7 +27,7 @@ SURFACE_DEPTHS = ("kernel", "half_spacing")  # the depth of the free-surface Dir
 RELAXATION_TARGETS = ("lattice", "initial")  # the density the PPE's relaxation term aims at
 SURFACE_FRAMES = ("computational", "physical")  # where the free-surface flag's kernel ratio is read
 KERNEL_FRAMES = ("computational", "physical")  # where the kernel's distance is measured
-VISCOUS_LAPLACIANS = ("scheme", "dissipative")  # the viscous term's Laplacian
+VISCOUS_LAPLACIANS = ("scheme", "signed", "dissipative")  # the viscous term's Laplacian
 NORMAL_WALLS = ("all", "below")  # the wall ghosts the free-surface normal counts
 NEIGHBOR_BUILDS = ("packed", "jax-md")  # how a neighbor-list rebuild packs its pairs (jaxsph.neighbors)
 

@@ -200,14 +200,40 @@ def relaxation_target(config: Config, previous, rho, rho0_ref):
     return jnp.where(previous > 0, previous, rho)
 
 
-def adaptive_dt(config: Config, params: Params, speed):
+def adaptive_dt(config: Config, params: Params, speed, metric=1.0):
     """The adaptive step [s] (METHOD.md §9): params.dt capped by the Courant limit courant d0 / |v|max,
-    the viscous limit 0.125 d0^2 / nu and the force limit force_number sqrt(h / g); speed: the fastest
-    fluid particle's speed (a scalar, the scene's length unit per s)."""
+    the viscous limit 0.125 d0^2 / (nu metric) and the force limit force_number sqrt(h / g); speed: the
+    fastest fluid particle's speed (a scalar, the scene's length unit per s); metric: how much stiffer
+    the viscous Laplacian is than a flat bed's (``viscous_metric``)."""
     d0, h = config.d0, config.h
     dt = jnp.minimum(params.dt, config.courant * d0 / jnp.maximum(speed, 1e-30))
-    dt = jnp.minimum(dt, 0.125 * d0 * d0 / jnp.maximum(params.nu, 1e-30))
+    dt = jnp.minimum(dt, 0.125 * d0 * d0 / jnp.maximum(params.nu * metric, 1e-30))
     return jnp.minimum(dt, config.force_number * jnp.sqrt(h / jnp.maximum(params.gravity, 1e-30)))
+
+
+def viscous_metric(config: Config, hp, fluid):
+    """The factor the transformed Laplacian's stiffness takes over a flat bed's (a scalar): the largest
+    eigenvalue of its metric [[1, -h'], [-h', 1 + h'^2]] over the fluid particles, (2 + h'^2 + |h'|
+    sqrt(h'^2 + 4)) / 2 (8.1 at |h'| = 2.5: the SPH(2) viscous term's most negative eigenvalue -62 / d0^2,
+    not -8); 1 for the "dissipative" viscous Laplacian, which acts on physical offsets."""
+    if not config.transform or config.viscous_laplacian == "dissipative":
+        return 1.0
+    a = jnp.max(jnp.where(fluid, jnp.abs(hp), 0.0))
+    return 0.5 * (2.0 + a * a + a * jnp.sqrt(a * a + 4.0))
+
+
+def viscous_stencil(config: Config, lap: op.Stencil, pr: op.Pairs, y, h) -> op.Stencil:
+    """The predictor's viscous Laplacian (N, K, 1) (Config.viscous_laplacian): the scheme's transformed
+    Laplacian lap, the dissipative one (``operators.dissipative_laplacian_stencil``, y (N,) the physical
+    heights), or "signed": lap's rows where their diagonal -sum_j c_ij is negative, the dissipative
+    rows where it is not (the one-sided rows of a surface)."""
+    if config.viscous_laplacian == "scheme":
+        return lap
+    diss = op.dissipative_laplacian_stencil(pr, y, h)
+    if config.viscous_laplacian == "dissipative":
+        return diss
+    unsigned = lap.diagonal()[:, 0] >= 0
+    return op.Stencil(lap.idx, jnp.where(unsigned[:, None, None], diss.coef, lap.coef))
 
 
 def make_step(config: Config):
@@ -256,7 +282,8 @@ def make_step(config: Config):
             lap = op.Stencil(pr.idx, second.coef[..., :1] + second.coef[..., 1:2])
 
         if config.adaptive_dt:
-            dt = adaptive_dt(config, params, jnp.max(jnp.where(fluid, kernels.safe_hypot(s.u, s.v), 0.0)))
+            dt = adaptive_dt(config, params, jnp.max(jnp.where(fluid, kernels.safe_hypot(s.u, s.v), 0.0)),
+                             viscous_metric(config, hp, fluid))
         else:
             dt = jnp.asarray(params.dt, dtype)
 
@@ -278,9 +305,7 @@ def make_step(config: Config):
                                                                  config.free_surface_width), 1.0)
 
         # predictor (eq. 8 transformed, eq. 19); walls are no-slip, v = 0
-        lap_nu = lap  # the viscous term's Laplacian (Config.viscous_laplacian)
-        if config.viscous_laplacian == "dissipative":
-            lap_nu = op.dissipative_laplacian_stencil(pr, y_phys, jnp.asarray(h, dtype))
+        lap_nu = viscous_stencil(config, lap, pr, y_phys, jnp.asarray(h, dtype))
         us = s.u + dt * params.nu * lap_nu(s.u)[:, 0]
         vs = s.v + dt * (params.nu * lap_nu(s.v)[:, 0] - params.gravity)
         # walls: v* = 0 (the paper) or the body-force predictor v_w - g dt (Config.wall_vstar)

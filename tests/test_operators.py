@@ -174,12 +174,16 @@ def _matrix(stencil, n):
 
 
 def test_dissipative_laplacian_is_eq6_on_physical_offsets_and_never_amplifies():
-    """The viscous term's "dissipative" Laplacian: eq. (6) on the physical offsets of a sheared frame
+    """The viscous term's "dissipative" / "signed" Laplacians: eq. (6) on the physical offsets of a sheared frame
     (y = zeta + h(xi)), every coefficient >= 0, no eigenvalue with a positive real part, where the
     transformed SPH(2) Laplacian of the same open lattice has eigenvalues of +12 / d0^2 (h' = 0)
     and +38 / d0^2 (h' = 1.41): an explicit diffusion step u + dt nu L u that grows its
     one-sided (surface) rows' modes at a rate nu Re(lambda) whatever dt."""
     from jaxsph import coordinates as co
+    from jaxsph import solver
+    from jaxsph.config import Config
+    config = Config(d0=1.0, box_lower=(0.0, 0.0), box_upper=(16.0, 12.0), walls=(0.0, 16.0, 0.0),
+                    viscous_laplacian="signed")
     x, zeta, vol = acc.jittered_lattice(16, 12, 1.0, 0.0)
     y = zeta + 0.3 * np.sin(2 * np.pi * x / 16)
     wide = acc.lattice_neighbors(x, zeta, 2.0).idx  # a superset of the physical support's pairs
@@ -198,6 +202,13 @@ def test_dissipative_laplacian_is_eq6_on_physical_offsets_and_never_amplifies():
     for hp, lo in ((0.0, 10.0), (1.41, 35.0)):
         sph2 = co.laplacian_stencil(second, grad1, jnp.full(x.size, hp), jnp.zeros(x.size))
         assert np.max(np.linalg.eigvals(_matrix(sph2, x.size)).real) > lo
+        # "signed": the dissipative rows only where SPH(2)'s diagonal is not negative (the outermost
+        # layer, 52 of 192 rows) remove every growing mode; the other rows stay exact on quadratics
+        signed = solver.viscous_stencil(config, sph2, frame, jnp.asarray(y), 1.2)
+        assert np.max(np.linalg.eigvals(_matrix(signed, x.size)).real) < 1e-12
+        kept = np.asarray(sph2.diagonal()[:, 0] < 0)
+        assert kept.sum() == 140
+        np.testing.assert_array_equal(np.asarray(signed.coef)[kept], np.asarray(sph2.coef)[kept])
 
 
 def test_compact_keeps_the_support_pairs_in_list_order():

@@ -122,7 +122,7 @@ def test_both_schemes_run(report):
     (dict(kernel_frame="physical", kernel_relief=(3.0, -3.0)), r"kernel_relief must be \(h_min, h_max\)"),
     (dict(kernel_relief=(0.0, float("nan"))), "kernel_relief must be"),
     (dict(force_number=0.0), "force_number must be > 0"),
-    (dict(viscous_laplacian="eq6"), r"viscous_laplacian must be one of \('scheme', 'dissipative'\), got 'eq6'"),
+    (dict(viscous_laplacian="eq6"), r"viscous_laplacian must be one of \('scheme', 'signed', 'dissipative'\), got 'eq6'"),
 ])
 def test_bad_scene_parameters(kw, match):
     with pytest.raises(ValueError, match=match):
@@ -391,6 +391,13 @@ def test_adaptive_step_takes_the_tightest_of_its_limits():
     assert dt(dataclasses.replace(cfg, force_number=0.1), par._replace(dt=1.0), 0.0) == pytest.approx(0.4 * force)
     assert dt(cfg, par._replace(dt=1.0), 100.0) == pytest.approx(0.2 * cfg.d0 / 100.0)  # Courant
     assert dt(cfg, par._replace(dt=1.0, nu=100.0), 0.0) == pytest.approx(0.125 * cfg.d0**2 / 100.0)  # viscous
+    # over a bed of slope 2.5 the transformed Laplacian is 8.1x stiffer (its metric's largest eigenvalue)
+    metric = float(solver.viscous_metric(cfg, jnp.array([0.0, -2.5, 2.5]), jnp.array([True, True, False])))
+    assert metric == pytest.approx((2 + 6.25 + 2.5 * np.sqrt(10.25)) / 2) and metric == pytest.approx(8.13, abs=0.005)
+    assert float(solver.adaptive_dt(cfg, par._replace(dt=1.0, nu=100.0), jnp.asarray(0.0), metric)) == pytest.approx(
+        0.125 * cfg.d0**2 / 100.0 / metric)
+    assert solver.viscous_metric(dataclasses.replace(cfg, viscous_laplacian="dissipative"), jnp.array([2.5]),
+                                 jnp.array([True])) == 1.0
 
 
 def test_reprojection_holds_a_still_tank_at_the_force_limit():
@@ -414,20 +421,22 @@ def test_reprojection_holds_a_still_tank_at_the_force_limit():
         dataclasses.replace(sc.config, reproject_tol=0.0)
 
 
-def test_dissipative_viscous_laplacian_holds_a_viscous_tank_the_scheme_laplacian_blows_up(report):
+def test_dissipative_viscous_laplacians_hold_a_viscous_tank_the_scheme_laplacian_blows_up(report):
     """Config.viscous_laplacian: the transformed SPH(2) Laplacian's surface rows have eigenvalues of
-    positive real part (here nu Re(lambda) = 670 /s, R = 20 cm, physical kernel, d0 = 2.5 cm, nu
-    = 625 cm^2/s: dt nu / d0^2 = 0.05, inside the viscous limit 0.125), which the explicit
-    predictor grows whatever dt; the dissipative Laplacian (eq. 6 on physical offsets) has none."""
+    positive real part (here +6.7 / d0^2, R = 20 cm, physical kernel, d0 = 2.5 cm; nu = 250 cm^2/s,
+    dt nu / d0^2 = 0.02: 0.13 a step, where its most negative eigenvalue, -62 / d0^2, is still
+    stable), which the explicit predictor grows whatever dt; the dissipative Laplacian (eq. 6 on physical offsets) has none, nor
+    the signed one (SPH(2) but on its rows whose diagonal is not negative)."""
     speeds = {}
-    for vl in ("scheme", "dissipative"):
-        scene = scenes.hydrostatic(d0=2.5, rsin=20.0, dt=5e-4, nu=625.0, **jaxsph.STILL_WATER, kernel_frame="physical",
+    for vl in ("scheme", "signed", "dissipative"):
+        scene = scenes.hydrostatic(d0=2.5, rsin=20.0, dt=5e-4, nu=250.0, **jaxsph.STILL_WATER, kernel_frame="physical",
                                    xsph=False, viscous_laplacian=vl)
-        s, info = run_steps(scene, n=40, chunk=40)
+        s, info = run_steps(scene, n=80, chunk=40)
         speeds[vl] = (int(s.status), float(np.nanmax(info["max_speed"])))
-    report(f"viscous tank, 40 steps: (status, fastest cm/s) {speeds}")
-    assert speeds["scheme"][0] != 0 or speeds["scheme"][1] > 100.0
-    assert speeds["dissipative"][0] == 0 and speeds["dissipative"][1] < 1.0
+    report(f"viscous tank, 80 steps: (status, fastest cm/s) {speeds}")
+    assert speeds["scheme"][0] != 0 or speeds["scheme"][1] > 20.0
+    for vl in ("signed", "dissipative"):
+        assert speeds[vl][0] == 0 and speeds[vl][1] < 1.0, speeds
 
 
 def test_bed_roughness_brakes_the_flow_over_the_bed():

@@ -30,8 +30,16 @@ def stencils(sc, s):
     grad1 = op.first_order_gradient_stencil(pr, corr)
     second = op.sph2(pr, corr, max_spread=cfg.max_stencil_spread, min_neighbors=cfg.min_neighbors,
                      max_cond=cfg.max_cond).second
-    return dict(scheme=co.laplacian_stencil(second, grad1, hp, hpp),
-                dissipative=op.dissipative_laplacian_stencil(pr, y, jnp.asarray(cfg.h)))
+    scheme = co.laplacian_stencil(second, grad1, hp, hpp)
+    diss = op.dissipative_laplacian_stencil(pr, y, jnp.asarray(cfg.h))
+    out = dict(scheme=scheme, dissipative=diss)
+    # hybrids: the dissipative rows only where the scheme's diagonal is >= 0, or also in the top layers
+    top = float(jnp.max(jnp.where(s.kind == 0, y, -jnp.inf)))
+    for name, rows in (("hybrid_diagonal", scheme.diagonal()[:, 0] >= 0),
+                       ("hybrid_top2", (scheme.diagonal()[:, 0] >= 0) | (y > top - 1.5 * cfg.d0)),
+                       ("hybrid_top3", (scheme.diagonal()[:, 0] >= 0) | (y > top - 2.5 * cfg.d0))):
+        out[name] = op.Stencil(pr.idx, jnp.where(rows[:, None, None], diss.coef, scheme.coef))
+    return out
 
 
 def fluid_matrix(stencil, fluid):
