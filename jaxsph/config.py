@@ -160,7 +160,16 @@ class Config:
     of real part +12 / d0^2 at h' = 0 and +38 / d0^2 at h' = 1.41, so the explicit step grows
     their modes at nu Re(lambda) whatever dt. "dissipative": eq. (6) on the physical offsets
     (``operators.dissipative_laplacian_stencil``), every coefficient >= 0, no eigenvalue with a
-    positive real part; first order, and low where the support is cut.
+    positive real part; first order (not consistent under disorder: -15 to 30 for lap(x^2 + y^2)
+    = 4 under 0.2 d0 jitter), and low where the support is cut. "signed": SPH(2)'s rows where
+    their diagonal -sum_j c_ij is negative, the dissipative rows where it is not (an open
+    lattice's outermost layer): no growing mode on the lattices and tank states measured, the
+    interior's viscous term still SPH(2)'s (``solver.viscous_stencil``). In the paper's tank
+    (nu = 9.8e-3 cm^2/s) the surface rows' growth is nu Re(lambda) = 10.6 /s at the start at R =
+    20 cm, d0 = 0.5 cm with the physical kernel, 16 / 59 /s at the states of 3.7 / 10 s (1.6 /s
+    at the start with the paper's kernel): above what LONG_STEP's surface XSPH damps at the
+    force-limit step (9 /s), the run crossed a wall at 2.5-3.5 s; with "dissipative" it holds the
+    10 s (benchmarks/README.md "The viscous term's growing surface modes").
     relaxation_target: the density the relaxation term of eq. (11) aims at, "lattice" (default,
     rho0_ref, the paper) or "initial" (each particle's kernel density of its first step, kept in
     State.rho_target): the scene's initial lattice is then at rest for the term, so the rows
@@ -263,7 +272,9 @@ class Config:
     falls onto the bed faster than the pressure and the dynamic stabilizer stop it at the adaptive
     step (benchmarks/README.md "Accuracy against cost").
     Time step: adaptive_dt with courant (|v| dt / d0 <= courant), the viscous limit
-    (nu dt / d0^2 <= 0.125) and the force limit dt <= force_number sqrt(h / g) (METHOD.md §9;
+    (nu dt m / d0^2 <= 0.125, m the transformed Laplacian's metric factor over the fluid,
+    ``solver.viscous_metric``: 1 on a flat bed, 8.1 at |h'| = 2.5, 1 for the dissipative
+    viscous Laplacian) and the force limit dt <= force_number sqrt(h / g) (METHOD.md §9;
     0.25 by default; the still tank at its force limit with LONG_STEP is where this binds);
     dt_min a floor below which the run stops.
     gauges: ((name, x), ...) water-level gauges recorded every step (jaxsph.gauges: a column
