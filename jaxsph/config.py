@@ -74,11 +74,13 @@ STILL_WATER = dict(relaxation_target="initial", wall_vstar="gravity", free_surfa
 # re-projections and a stronger surface XSPH, without which a free-surface particle mode grows
 # by ~0.5 g dt^2 / d0 a step (benchmarks/README.md "The long step"). With STILL_WATER:
 # scenes.hydrostatic(..., adaptive_dt=True, dt=1.0, **STILL_WATER, **LONG_STEP). The surface XSPH
-# damps 0.56 xsph_eps a step, so less per second the longer the step: at the paper's tank, d0 = 0.5
-# cm, R = 20 cm with kernel_frame "physical", one surface particle's velocity grows faster than 0.1
-# damps it and the run crosses a wall at 3 s; xsph_eps=0.5 holds it (0.075 %), but then R = 10 cm
-# with the paper's kernel crosses a wall at 8.7 s (benchmarks/README.md "The long step at R = 20 cm").
-LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1)
+# damps 0.56 xsph_eps a step, so less per second the longer the step (9 /s at the force limit),
+# and the paper's viscous term grows the surface rows' modes at a rate per second (nu Re(lambda) =
+# 10-60 /s at d0 = 0.5 cm, R = 20 cm with kernel_frame "physical"; the run crossed a wall at 3 s):
+# the dissipative viscous Laplacian has no growing mode, and holds the paper's full case at R = 10
+# (the paper's kernel) to 24 cm (the physical one) with the surface XSPH at 0.1 (benchmarks/README.md
+# "The viscous term's growing surface modes").
+LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1, viscous_laplacian="dissipative")
 
 # A faster forward dam break with the adaptive step (Config.adaptive_dt): Courant 0.3 instead of
 # 0.2, and the PPE solved to 1e-4 instead of 1e-8 (PySPH's sisph solves to 5e-2). Measured
