@@ -320,7 +320,9 @@ def test_profile_step_benchmark_smoke(tmp_path, bench):
     row = json.loads((tmp_path / "profile_step_dambreak_small.json").read_text())
     assert row["status"] == 0 and row["ms_per_step"] > 0 and row["attributed_ms_per_step"] > 0
     phases = " ".join(row["phase"])
-    assert "ppe_solver.<locals>.solve" in phases and "NeighborSearch.update" in phases
+    # the neighbor update: the phase is the step's own call, solver.KernelSearch.update since the physical
+    # search wrapped the grid's NeighborSearch.update (which the step called before)
+    assert "ppe_solver.<locals>.solve" in phases and ("KernelSearch.update" in phases or "NeighborSearch.update" in phases)
     assert any(k.startswith("pressure.py:") for k in row["line"])
 
 
