@@ -77,9 +77,9 @@ STILL_WATER = dict(relaxation_target="initial", wall_vstar="gravity", free_surfa
 # damps 0.56 xsph_eps a step, so less per second the longer the step (9 /s at the force limit),
 # and the paper's viscous term grows the surface rows' modes at a rate per second (nu Re(lambda) =
 # 10-60 /s at d0 = 0.5 cm, R = 20 cm with kernel_frame "physical"; the run crossed a wall at 3 s):
-# the dissipative viscous Laplacian has no growing mode, and holds the paper's full case at R = 10
-# (the paper's kernel) to 24 cm (the physical one) with the surface XSPH at 0.1 (benchmarks/README.md
-# "The viscous term's growing surface modes").
+# the dissipative viscous Laplacian has no growing mode, and with the surface XSPH at 0.1 the
+# paper's full case holds at R = 2 / 6 / 10 cm (the paper's kernel) and 10-24 cm (the physical one)
+# (benchmarks/README.md "The viscous term's growing surface modes").
 LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1, viscous_laplacian="dissipative")
 
 # A faster forward dam break with the adaptive step (Config.adaptive_dt): Courant 0.3 instead of
@@ -165,8 +165,9 @@ class Config:
     positive real part; first order (not consistent under disorder: -15 to 30 for lap(x^2 + y^2)
     = 4 under 0.2 d0 jitter), and low where the support is cut. "signed": SPH(2)'s rows where
     their diagonal -sum_j c_ij is negative, the dissipative rows where it is not (an open
-    lattice's outermost layer): no growing mode on the lattices and tank states measured, the
-    interior's viscous term still SPH(2)'s (``solver.viscous_stencil``). In the paper's tank
+    lattice's outermost layer): no growing mode on the lattices and physical-kernel tank states
+    measured (+0.03-0.05 /s with the paper's kernel at R = 14-20 cm), the interior's viscous term
+    still SPH(2)'s (``solver.viscous_stencil``). In the paper's tank
     (nu = 9.8e-3 cm^2/s) the surface rows' growth is nu Re(lambda) = 10.6 /s at the start at R =
     20 cm, d0 = 0.5 cm with the physical kernel, 16 / 59 /s at the states of 3.7 / 10 s (1.6 /s
     at the start with the paper's kernel): above what LONG_STEP's surface XSPH damps at the
