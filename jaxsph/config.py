@@ -167,9 +167,9 @@ class Config:
     their diagonal -sum_j c_ij is negative, the dissipative rows where it is not (an open
     lattice's outermost layer): no growing mode on the lattices and physical-kernel tank states
     measured (+0.03-0.05 /s with the paper's kernel at R = 14-20 cm), the interior's viscous term
-    still SPH(2)'s (``solver.viscous_stencil``). In the paper's tank
-    (nu = 9.8e-3 cm^2/s) the surface rows' growth is nu Re(lambda) = 10.6 /s at the start at R =
-    20 cm, d0 = 0.5 cm with the physical kernel, 16 / 59 /s at the states of 3.7 / 10 s (1.6 /s
+    still SPH(2)'s (``solver.viscous_stencil``). In the paper's tank (nu = 9.8e-3 cm^2/s) the
+    surface rows' growth is nu Re(lambda) = 10.6 /s at the start at R = 20 cm, d0 = 0.5 cm with
+    the physical kernel, 16 / 59 /s at the states of 3.7 / 10 s (1.6 /s
     at the start with the paper's kernel): above what LONG_STEP's surface XSPH damps at the
     force-limit step (9 /s), the run crossed a wall at 2.5-3.5 s; with "dissipative" it holds the
     10 s (benchmarks/README.md "The viscous term's growing surface modes").

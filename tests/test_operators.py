@@ -5,7 +5,10 @@ import numpy as np
 import pytest
 
 from jaxsph import accuracy as acc
+from jaxsph import coordinates as co
 from jaxsph import operators as op
+from jaxsph import solver
+from jaxsph.config import Config
 
 
 @pytest.mark.parametrize("h_over_d0", [1.2, 1.5])
@@ -174,14 +177,11 @@ def _matrix(stencil, n):
 
 
 def test_dissipative_laplacian_is_eq6_on_physical_offsets_and_never_amplifies():
-    """The viscous term's "dissipative" / "signed" Laplacians: eq. (6) on the physical offsets of a sheared frame
-    (y = zeta + h(xi)), every coefficient >= 0, no eigenvalue with a positive real part, where the
+    """The viscous term's "dissipative" / "signed" Laplacians: eq. (6) on the physical offsets of a
+    sheared frame (y = zeta + h(xi)), every coefficient >= 0, no eigenvalue with a positive real part, where the
     transformed SPH(2) Laplacian of the same open lattice has eigenvalues of +12 / d0^2 (h' = 0)
     and +38 / d0^2 (h' = 1.41): an explicit diffusion step u + dt nu L u that grows its
     one-sided (surface) rows' modes at a rate nu Re(lambda) whatever dt."""
-    from jaxsph import coordinates as co
-    from jaxsph import solver
-    from jaxsph.config import Config
     config = Config(d0=1.0, box_lower=(0.0, 0.0), box_upper=(16.0, 12.0), walls=(0.0, 16.0, 0.0),
                     viscous_laplacian="signed")
     x, zeta, vol = acc.jittered_lattice(16, 12, 1.0, 0.0)

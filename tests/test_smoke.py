@@ -322,7 +322,8 @@ def test_profile_step_benchmark_smoke(tmp_path, bench):
     phases = " ".join(row["phase"])
     # the neighbor update: the phase is the step's own call, solver.KernelSearch.update since the physical
     # search wrapped the grid's NeighborSearch.update (which the step called before)
-    assert "ppe_solver.<locals>.solve" in phases and ("KernelSearch.update" in phases or "NeighborSearch.update" in phases)
+    assert "ppe_solver.<locals>.solve" in phases
+    assert "KernelSearch.update" in phases or "NeighborSearch.update" in phases
     assert any(k.startswith("pressure.py:") for k in row["line"])
 
 

@@ -425,8 +425,9 @@ def test_dissipative_viscous_laplacians_hold_a_viscous_tank_the_scheme_laplacian
     """Config.viscous_laplacian: the transformed SPH(2) Laplacian's surface rows have eigenvalues of
     positive real part (here +6.7 / d0^2, R = 20 cm, physical kernel, d0 = 2.5 cm; nu = 250 cm^2/s,
     dt nu / d0^2 = 0.02: 0.13 a step, where its most negative eigenvalue, -62 / d0^2, is still
-    stable), which the explicit predictor grows whatever dt; the dissipative Laplacian (eq. 6 on physical offsets) has none, nor
-    the signed one (SPH(2) but on its rows whose diagonal is not negative)."""
+    stable), which the explicit predictor grows whatever dt; the dissipative Laplacian (eq. 6 on
+    physical offsets) has none, nor the signed one (SPH(2) but on its rows whose diagonal is not
+    negative)."""
     speeds = {}
     for vl in ("scheme", "signed", "dissipative"):
         scene = scenes.hydrostatic(d0=2.5, rsin=20.0, dt=5e-4, nu=250.0, **jaxsph.STILL_WATER, kernel_frame="physical",
