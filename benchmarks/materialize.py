@@ -74,12 +74,13 @@ def measure(make, develop: int, steps: int, rounds: int, variants: dict = MATERI
         (s1, _), info = jax.block_until_ready(chunk(sc.params, s, nb))
         _, cap = jax.jit(lambda c, p: solver.make_step(config)(c, p, capture=True))((s1, nb), sc.params)
         solve = jax.jit(lambda g, cap=cap, st=s1, sv=solver.ppe_solver(config): sv(cap["ppe"], g, st.xi, st.zeta)[0])
-        res = solve(s1.p)
+        guess = s1.p + cap["dt"] * s1.p_rate if config.ppe_guess == "extrapolated" else s1.p  # as the step starts it
+        res = solve(guess)
         rebuild = jax.jit(lambda s, nb, b=sc.params.bathymetry: search.grid._rebuild(
             search.grid._shifted(*search.positions(s.xi, s.zeta, b)), nb))
         rebuilds[v] = lambda s, nb, f=rebuild: f(s, nb).idx
         rebuilds[v](s, nb)  # traced now, under this variant's setting
-        chunks[v], solves[v] = chunk, (lambda solve=solve, guess=s1.p: solve(guess).x)  # this variant's state
+        chunks[v], solves[v] = chunk, (lambda solve=solve, guess=guess: solve(guess).x)  # this variant's state
         out[v] = dict(compile_s=compile_s, chunk_ms=[], solve_ms=[], rebuild_ms=[], status=int(s1.status),
                       ppe_iterations_mean=float(np.mean(info["ppe_iterations"])),
                       solve_iterations=int(res.iterations), p=np.asarray(s1.p))
@@ -121,9 +122,10 @@ def report(name: str, r: dict) -> None:
           f"{on['rebuild_ms_best']:.1f} ms ({r['rebuild_ratio_best']:.2f}x, the same list: {r['same_rebuild']})", flush=True)
 
 
-def cli(argv, description: str, name: str, variants: dict, skip=()) -> dict:
-    """The command line of a two-variant comparison: every scene of ``scenes`` not in ``skip``
-    measured (``measure``) and reported, written to results/<name>.json (<name>_small.json)."""
+def cli(argv, description: str, name: str, variants: dict, skip=(), scenes_of=None) -> dict:
+    """The command line of a two-variant comparison: every scene of ``scenes_of`` (small -> {label:
+    (maker, steps to develop, steps a chunk)}; default ``scenes``) not in ``skip`` measured
+    (``measure``) and reported, written to results/<name>.json (<name>_small.json)."""
     ap = argparse.ArgumentParser(description=description)
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--steps", type=int, default=None, help="steps a chunk (default: the scene's)")
@@ -131,7 +133,7 @@ def cli(argv, description: str, name: str, variants: dict, skip=()) -> dict:
     ap.add_argument("--results", type=Path, default=None)
     a = ap.parse_args(argv)
     results = {}
-    for scene, (make, develop, steps) in scenes(a.small).items():
+    for scene, (make, develop, steps) in (scenes_of or scenes)(a.small).items():
         if scene.split()[0] in skip:
             continue
         results[scene] = r = measure(make, develop, a.steps or steps, a.rounds, variants)

@@ -21,6 +21,7 @@ SCHEMES = ("2nd-1st", "0th-0th")  # paper Table 1
 DTYPES = ("float64", "float32")
 DS_MODES = ("velocity", "contact")  # where the dynamic stabilizer's correction goes
 PRECONDS = ("auto", "multigrid", "jacobi")  # PPE preconditioners (jaxsph.multigrid, the diagonal)
+PPE_GUESSES = ("previous", "extrapolated")  # the PPE's start (Config.ppe_guess)
 PPE_PRECISIONS = ("float64", "refined")  # pressure.PRECISIONS
 WALL_VSTARS = ("gravity", "zero")  # the wall particles' predicted velocity in <div v*>
 SURFACE_DEPTHS = ("kernel", "half_spacing")  # the depth of the free-surface Dirichlet value (jaxsph.pressure)
@@ -65,10 +66,13 @@ def _nonnegative(name, v, meaning):
 # cone scan for beds steeper than |h'| ~ 2), and
 # no shifting, which amplifies any disturbance of a still surface. Not the defaults: the dam
 # breaks need shifting, and with it kept the formulation options lose a particle through a wall
-# in the CADAM dam break within 1.5 s (d0 = 0.15 m). scenes.hydrostatic(..., **STILL_WATER).
+# in the CADAM dam break within 1.5 s (d0 = 0.15 m). And the PPE started from its extrapolation,
+# which a settling tank's pressure follows (the paper's tank: 9.0 -> 5.2 BiCGSTAB iterations a step
+# at its fixed step, 12.3 -> 9.3 at the long one; a dam break gains nothing, CADAM loses 5 %:
+# benchmarks/README.md "The PPE's start"). scenes.hydrostatic(..., **STILL_WATER).
 STILL_WATER = dict(relaxation_target="initial", wall_vstar="gravity", free_surface_frame="physical",
                    clamp_wall_pressure=False, hydrostatic_split=True, normal_walls="below", surface_cone=True,
-                   shifting=False)
+                   shifting=False, ppe_guess="extrapolated")
 
 # The adaptive step at its force limit (Config.adaptive_dt; dt then its upper bound, e.g. 1 s):
 # re-projections and a stronger surface XSPH, without which a free-surface particle mode grows
@@ -239,6 +243,9 @@ class Config:
     Krylov solves to ppe_inner_tol, float32-preconditioned, inside float64 iterative refinement,
     ``krylov.refine``); the true residual is float64 and held to ppe_tol in both
     (``pressure.solve``), and a failed solve's retry is float64.
+    ppe_guess: the Krylov solve's start, "previous" (default: each particle's last pressure) or
+    "extrapolated" (p + dt * State.p_rate, the last step's pressure change carried on at its rate:
+    a Lagrangian particle's pressure changes smoothly as it moves through the field).
     Stabilizers (METHOD.md §6), each switchable: xsph / xsph_eps (free-surface particles only);
     dynamic_stabilizer / ds_distance (x d0) / ds_kappa / ds_smooth / ds_mode: ds_smooth in [0, 1]
     is the width of a C1 onset of the push as a fraction of ds_distance (0, the default: the linear
@@ -335,6 +342,7 @@ class Config:
     ppe_fallback: str | None = "scipy_gmres"
     ppe_precond: str = "auto"
     ppe_precision: str = "float64"
+    ppe_guess: str = "previous"
     ppe_inner_tol: float = 1e-4
     multigrid_capacity: tuple[int, ...] = ()
     multigrid_cycle: str = "W"
@@ -383,6 +391,8 @@ class Config:
 
         if self.multigrid_cycle not in CYCLES:
             raise ValueError(f"Config.multigrid_cycle must be 'W' or 'V', got {self.multigrid_cycle!r}")
+        if self.ppe_guess not in PPE_GUESSES:
+            raise ValueError(f"Config.ppe_guess must be one of {PPE_GUESSES}, got {self.ppe_guess!r}")
         if self.ppe_precision not in PPE_PRECISIONS:
             raise ValueError(f"Config.ppe_precision must be one of {PPE_PRECISIONS}, got {self.ppe_precision!r}")
         if self.ppe_precision == "refined" and self.ppe_solver not in ("bicgstab", "cg"):

@@ -119,6 +119,7 @@ def _state_from_snapshot(snap, like: st.State) -> st.State:
     return st.State(jnp.asarray(snap["xi"], d), jnp.asarray(snap["zeta"], d), jnp.asarray(snap["u"], d),
                     jnp.asarray(snap["v"], d), jnp.asarray(snap["p"], d), jnp.asarray(snap["rho"], d),
                     jnp.asarray(snap.get("rho_target", np.zeros_like(snap["rho"])), d),
+                    jnp.asarray(snap.get("p_rate", np.zeros_like(snap["rho"])), d),
                     jnp.asarray(snap["free_surface"], bool), jnp.asarray(snap["kind"], jnp.int32),
                     jnp.asarray(snap["t"], like.t.dtype), jnp.asarray(snap["step"], jnp.int32),
                     jnp.asarray(0, jnp.int32))

@@ -6,7 +6,8 @@ Layout: root attributes ``scene``, ``config`` (JSON of every parameter), ``jaxsp
 ``neighbor_capacity``, ``cell_capacity``, ``support_slots`` (where set: the lists' sizes, for an
 exact resume) and datasets
 ``x``, ``y`` (physical), ``u``, ``v``, ``p``, ``rho``, ``kind`` (0 = fluid), ``free_surface``,
-plus ``xi``, ``zeta`` (computational) and ``rho_target`` (the relaxation target), for exact resume;
+plus ``xi``, ``zeta`` (computational), ``rho_target`` (the relaxation target) and ``p_rate`` (the
+PPE's extrapolated start), for exact resume;
 ``/diagnostics`` with per-step ``t``, ``dt``, ``ppe_iterations``, ``ppe_residual``,
 ``max_speed``, ``fluid_volume``, ``step``, ``ppe_initial_residual`` (of the warm start),
 ``ppe_fallback`` (1 where the GMRES retry was used), ``wall_guarded`` (particles the wall guard
@@ -149,7 +150,7 @@ def append(path, state: State | None, bathymetry, diagnostics: dict[str, np.ndar
             if support_slots:
                 grp.attrs["support_slots"] = int(support_slots)
             for k, v in dict(x=x, y=y, u=s["u"], v=s["v"], p=s["p"], rho=s["rho"], rho_target=s["rho_target"],
-                             kind=s["kind"], free_surface=s["free_surface"], xi=s["xi"], zeta=s["zeta"]).items():
+                             p_rate=s["p_rate"], kind=s["kind"], free_surface=s["free_surface"], xi=s["xi"], zeta=s["zeta"]).items():
                 grp.create_dataset(k, data=v)
 
     _atomic(path, write)

@@ -325,11 +325,15 @@ def make_step(config: Config):
         ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=target,
                                 alpha=params.alpha, dt=dt, gravity=params.gravity, p_surface=p_surf,
                                 interior=interior)
-        sol, fell_back = solve_ppe(ppe, s.p, s.xi, s.zeta)
+        guess = s.p + dt * s.p_rate if config.ppe_guess == "extrapolated" else s.p
+        sol, fell_back = solve_ppe(ppe, guess, s.xi, s.zeta)
         p_new = sol.x.astype(dtype)
         if config.clamp_pressure:  # no tension at a free surface (Config.clamp_pressure)
             clamped = jnp.maximum(p_new, 0.0)
             p_new = clamped if config.clamp_wall_pressure else jnp.where(fluid, clamped, p_new)
+        p_rate = s.p_rate  # the first step's change is from the zero start, not a rate
+        if config.ppe_guess == "extrapolated":
+            p_rate = jnp.where(s.step > 0, (p_new - s.p) / dt, 0.0).astype(dtype)
 
         # corrector (eq. 10 with J, METHOD.md §4.3)
         def pressure_gradient(f):  # the corrector's physical gradient of a pressure field (N, 2)
@@ -428,7 +432,8 @@ def make_step(config: Config):
         status |= jnp.where(dt < config.dt_min, st.DT_TOO_SMALL, 0)
         status = status.astype(jnp.int32)
 
-        new = st.State(xi1, zeta1, u1, v1, p_new, rho, jnp.broadcast_to(target, rho.shape).astype(dtype), free, s.kind, s.t + dt, s.step + 1, status)
+        new = st.State(xi1, zeta1, u1, v1, p_new, rho, jnp.broadcast_to(target, rho.shape).astype(dtype), p_rate,
+                       free, s.kind, s.t + dt, s.step + 1, status)
         bulk = fluid & ~free
         info = dict(t=new.t, dt=dt, ppe_iterations=sol.iterations, reproject_iterations=rp_it, ppe_residual=sol.residual, ppe_initial_residual=sol.initial_residual, ppe_fallback=fell_back, wall_guarded=guarded,
                     max_speed=jnp.max(jnp.where(fluid, kernels.safe_hypot(u1, v1), 0.0)),

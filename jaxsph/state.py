@@ -41,8 +41,9 @@ class State(NamedTuple):
     xi, zeta: computational positions [length]; u, v: physical velocity [length/s];
     p: pressure [mass/(length s^2)]; rho: kernel density <rho>_i of the last step
     [mass/length^3]; rho_target: each particle's relaxation target density [mass/length^3]
-    (``Config.relaxation_target``; 0 until the first step sets it); free_surface: flags of the
-    last step; kind: FLUID or WALL; t: time [s]; step: step count; status: error bits (0 = ok).
+    (``Config.relaxation_target``; 0 until the first step sets it); p_rate: the last step's
+    pressure change over its dt [mass/(length s^3)] (the PPE's extrapolated start,
+    ``Config.ppe_guess``; 0 before the first step); free_surface: flags of the last step; kind: FLUID or WALL; t: time [s]; step: step count; status: error bits (0 = ok).
     """
 
     xi: jax.Array
@@ -52,6 +53,7 @@ class State(NamedTuple):
     p: jax.Array
     rho: jax.Array
     rho_target: jax.Array
+    p_rate: jax.Array
     free_surface: jax.Array
     kind: jax.Array
     t: jax.Array

@@ -551,17 +551,18 @@ def test_neighbor_room_sizes_a_new_list_and_is_checked():
         scenes.hydrostatic(neighbor_room=0.9, **ARGS)
 
 
-def test_resume_keeps_each_particles_relaxation_target(tmp_path):
-    """relaxation_target="initial": the target is state (each particle's first-step density), so a
-    resumed run must read it back from the snapshot; resumed = uninterrupted, bit for bit."""
-    args = dict(ARGS, relaxation_target="initial")
+def test_resume_keeps_each_particles_relaxation_target_and_pressure_rate(tmp_path):
+    """relaxation_target="initial" and ppe_guess="extrapolated": the target (each particle's
+    first-step density) and the pressure rate (the PPE's start) are state, so a resumed run must
+    read them back from the snapshot; resumed = uninterrupted, bit for bit."""
+    args = dict(ARGS, relaxation_target="initial", ppe_guess="extrapolated")
     full = jaxsph.run(scenes.hydrostatic(**args), T_END, tmp_path / "full.h5", chunk=CHUNK, progress=False)
     part = tmp_path / "part.h5"
     jaxsph.run(scenes.hydrostatic(**args), 0.04, part, chunk=CHUNK, progress=False)
     snap = io.read_snapshot(part)
-    assert snap["step"] == 80 and np.all(snap["rho_target"] > 0)
+    assert snap["step"] == 80 and np.all(snap["rho_target"] > 0) and np.any(snap["p_rate"])
     resumed = jaxsph.run(scenes.hydrostatic(**args), T_END, part, chunk=CHUNK, progress=False, resume=True)
-    for k in ("xi", "zeta", "u", "v", "p", "rho_target"):
+    for k in ("xi", "zeta", "u", "v", "p", "rho_target", "p_rate"):
         np.testing.assert_array_equal(np.asarray(getattr(resumed, k)), np.asarray(getattr(full, k)))
 
 

@@ -352,6 +352,17 @@ def test_mg_cycle_benchmark_smoke(tmp_path):
     assert row["max_pressure_difference"] <= 1e-6 * row["pressure_scale"] and row["same_rebuild"]
 
 
+def test_ppe_guess_benchmark_smoke(tmp_path):
+    """benchmarks/ppe_guess.py at tiny size: both starts compiled apart from one developed state,
+    every step taken, the extrapolated start's solve in fewer iterations (still water), pressures
+    within the solver's reach, JSON."""
+    row = _two_variant_row(tmp_path, "ppe_guess")
+    ex, prev = row["variants"]["extrapolated"], row["variants"]["previous"]
+    assert ex["status"] == prev["status"] == 0 and ex["compile_s"] > 0.5 and prev["compile_s"] > 0.5
+    assert ex["solve_iterations"] < prev["solve_iterations"]
+    assert row["max_pressure_difference"] <= 1e-6 * row["pressure_scale"] and row["same_rebuild"]
+
+
 def test_cores_benchmark_smoke(tmp_path):
     """benchmarks/cores.py at tiny size, jaxsph only: one child pinned to one CPU (XLA compiles
     for it: the child sees one core), one free on every CPU this process may use, the same PPE

@@ -440,6 +440,26 @@ def test_dissipative_viscous_laplacians_hold_a_viscous_tank_the_scheme_laplacian
         assert speeds[vl][0] == 0 and speeds[vl][1] < 1.0, speeds
 
 
+def test_extrapolated_start_saves_ppe_iterations_on_a_still_tank_and_keeps_its_pressures():
+    """Config.ppe_guess="extrapolated" (STILL_WATER's): the solve starts from p + dt p_rate (the last
+    step's change carried on), which a still tank's slowly settling pressure follows closely. d0 = 2.5 cm, R = 6
+    cm, STILL_WATER, 40 fixed steps (Jacobi at this size). Measured: the warm start's relative
+    residual 1.3e-3 -> 6.1e-5 (median), 47.6 -> 37.8 BiCGSTAB iterations a step, pressures equal to
+    3e-9 of the largest (both solved to 1e-8)."""
+    runs = {}
+    for g in ("previous", "extrapolated"):
+        runs[g] = run_steps(scenes.hydrostatic(d0=2.5, rsin=6.0, **dict(jaxsph.STILL_WATER, ppe_guess=g)), n=40, chunk=40)
+    (s0, i0), (s1, i1) = runs["previous"], runs["extrapolated"]
+    assert int(s0.status) == int(s1.status) == 0
+    assert np.median(i1["ppe_initial_residual"][3:]) < 0.2 * np.median(i0["ppe_initial_residual"][3:])
+    assert i1["ppe_iterations"][3:].mean() < 0.9 * i0["ppe_iterations"][3:].mean()
+    p0, p1 = np.asarray(s0.p), np.asarray(s1.p)
+    assert np.max(np.abs(p1 - p0)) < 1e-6 * np.max(np.abs(p0))
+    assert not np.any(np.asarray(s0.p_rate)) and np.any(np.asarray(s1.p_rate))
+    with pytest.raises(ValueError, match="Config.ppe_guess must be one of .*got 'linear'"):
+        scenes.hydrostatic(d0=2.5, ppe_guess="linear")
+
+
 def test_bed_roughness_brakes_the_flow_over_the_bed():
     """Config.bed_roughness wires the log-law bed shear into the step (jaxsph.friction; its
     formula: tests/test_stabilization.py): a sloshing tank loses more kinetic energy with it, and

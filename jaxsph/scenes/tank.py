@@ -153,7 +153,7 @@ def initial_state(xi, zeta, kind, dtype) -> State:
     f = lambda a: jnp.asarray(a, dtype)
     z = jnp.zeros(n, dtype)
     # time is kept in float64 whatever the run's dtype: float32 time would drift past t_end
-    return State(f(xi), f(zeta), z, z, z, z, z, jnp.zeros(n, bool), jnp.asarray(kind),
+    return State(f(xi), f(zeta), z, z, z, z, z, z, jnp.zeros(n, bool), jnp.asarray(kind),
                  jnp.zeros((), jnp.float64), jnp.zeros((), jnp.int32), jnp.zeros((), jnp.int32))
 
 
