@@ -2,7 +2,7 @@
 executed XLA operation attributed to the Python line that made it (the compiled program's stack
 frames).
 
-  python benchmarks/profile_step.py [--scene dambreak|tank|cadam] [--steps 5] [--top 25] [--small]
+  python benchmarks/profile_step.py [--scene dambreak|tank|tank_long|cadam] [--steps 5] [--top 25] [--small]
 
 The scene is developed from rest (``common.developed``), a chunk of ``--steps`` steps compiled and
 run once, then run under the profiler. Each operation's time (summed over its executions) goes to
@@ -34,8 +34,14 @@ STEP = "make_step.<locals>.step"
 
 
 def scenes(small: bool):
-    """{key: (scene maker, steps to develop)} of ``common.speed_scenes``."""
-    return {k: (make, develop) for k, (_, make, develop) in speed_scenes(small).items()}
+    """{key: (scene maker, steps to develop)} of ``common.speed_scenes``, and (not small) "tank_long":
+    the paper's tank with ``STILL_WATER`` + ``LONG_STEP`` at the force limit (its re-projections)."""
+    out = {k: (make, develop) for k, (_, make, develop) in speed_scenes(small).items()}
+    if not small:
+        from jaxsph import LONG_STEP, STILL_WATER, scenes as sc
+        out["tank_long"] = (lambda: sc.hydrostatic(rsin=6.0, d0=0.5, adaptive_dt=True, dt=1.0, **STILL_WATER,
+                                                   **LONG_STEP), 20)
+    return out
 
 
 def stack_frames(hlo: str):
@@ -123,7 +129,7 @@ def profile(make, develop: int, steps: int) -> dict:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scene", choices=("dambreak", "tank", "cadam"), default="dambreak")
+    ap.add_argument("--scene", choices=("dambreak", "tank", "tank_long", "cadam"), default="dambreak")
     ap.add_argument("--steps", type=int, default=5)
     ap.add_argument("--top", type=int, default=25)
     ap.add_argument("--small", action="store_true", help="the suite's smoke run: a coarse dam break")

@@ -237,8 +237,24 @@ def matvec(ppe: PPE, dtype=None):
     return apply
 
 
+def system(ppe: PPE):
+    """(A in float64, its diagonal (N,), 1 on eliminated rows, and the f64 dtype) of ``ppe``."""
+    f64 = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
+    a64 = Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(f64))
+    diag = a64.diagonal()[:, 0] + ppe.shift.astype(f64)
+    return a64, jnp.where(ppe.unknown & (diag != 0), diag, 1.0), f64
+
+
+def multigrid_setup(ppe: PPE, grid, xi, zeta):
+    """The multigrid hierarchy of ``ppe``'s matrix (``jaxsph.multigrid.setup``, float64) on the
+    cells ``grid``, the particles at computational xi, zeta (N,): what ``solve(..., hierarchy=)``
+    takes, so that solves of one matrix (a step's PPE and its re-projections) share one set-up."""
+    a64, diag, _ = system(ppe)
+    return mg.setup(grid, a64, ppe.unknown, diag, xi, zeta)
+
+
 def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None, multigrid=None,
-          fallback_multigrid=None, precision="float64", inner_tol=1e-4, cycle="W"):
+          fallback_multigrid=None, precision="float64", inner_tol=1e-4, cycle="W", hierarchy=None):
     """Solves the PPE to a float64 true residual (matrix-free, warm-started), Jacobi-preconditioned
     or, with ``multigrid`` = (grid, xi, zeta) (a ``jaxsph.multigrid.Grid`` and the computational
     positions (N,)), preconditioned by one aggregation multigrid cycle (``cycle``: "W" or "V",
@@ -253,30 +269,30 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None
     started from where the first stopped; with ``fallback_multigrid`` (as ``multigrid``) the
     second solve is instead ``method`` again, preconditioned by the V-cycle, whose set-up then
     runs only when the first solve failed (a Jacobi solve can stall outright where the water is
-    deep in particles). Returns (SolveResult, used_fallback).
+    deep in particles). ``hierarchy``: ``multigrid``'s set-up done already (``multigrid_setup`` of
+    this matrix), used instead of setting it up again. Returns (SolveResult, used_fallback).
     """
     if precision not in PRECISIONS:
         raise ValueError(f"PPE precision must be one of {PRECISIONS}, got {precision!r}")
-    f64 = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
+    a64, diag, f64 = system(ppe)
     if f64 == jnp.float32:
         precision = "float64"  # nothing lower to go to
     unknown = ppe.unknown
-    a64 = Stencil(ppe.matrix.idx, ppe.matrix.coef.astype(f64))
-    diag = a64.diagonal()[:, 0] + ppe.shift.astype(f64)
-    diag = jnp.where(unknown & (diag != 0), diag, 1.0)
     rhs = ppe.rhs.astype(f64)
     a = matvec(ppe, f64)
     transpose = lambda m: (lambda r: jax.linear_transpose(m, r)(r)[0])
 
-    def preconditioners(mgrid, dtype=f64, apply=a):
+    def preconditioners(mgrid, dtype=f64, apply=a, h=None):
         """(M, M^T) in dtype: Jacobi (its own transpose) or, with mgrid, one multigrid cycle (set
-        up in float64; its fine-level matvec ``apply``, in dtype) and its transpose."""
+        up in float64 unless ``h`` is that set-up; its fine-level matvec ``apply``, in dtype) and
+        its transpose."""
         if mgrid is None:
             d = diag.astype(dtype)
             m = lambda r: r / d
             return m, m
         g, xi, zeta = mgrid
-        h = mg.setup(g, a64, unknown, diag, xi, zeta)
+        if h is None:
+            h = mg.setup(g, a64, unknown, diag, xi, zeta)
         if dtype != f64:
             h = jax.tree.map(lambda v: v.astype(dtype) if jnp.issubdtype(v.dtype, jnp.floating) else v, h)
         m = mg.preconditioner(g, h, apply, cycle)
@@ -289,18 +305,18 @@ def solve(ppe: PPE, p_guess, *, method, tol, maxiter, fallback=None, accept=None
     start = jnp.where(unknown, p_guess, 0.0).astype(f64)
     if precision == "refined":
         a32 = matvec(ppe, jnp.float32)
-        m32, m32t = preconditioners(multigrid, jnp.float32, a32)
+        m32, m32t = preconditioners(multigrid, jnp.float32, a32, hierarchy)
         res = go(method, start, (None, None), krylov.Low(a32, m32, m32t, inner_tol))
         first = None
     else:
-        first = preconditioners(multigrid)
+        first = preconditioners(multigrid, h=hierarchy)
         res = go(method, start, first)
     used = jnp.zeros((), bool)
     if fallback is not None:
         used = ~(res.residual <= accept)  # NaN residual (breakdown) included
         restart = jnp.where(jnp.isfinite(res.x), res.x, start)
         if fallback_multigrid is None:  # float64, the first preconditioner where it was float64
-            meth, pcs = fallback, lambda: first if precision == "float64" else preconditioners(multigrid)
+            meth, pcs = fallback, lambda: first if precision == "float64" else preconditioners(multigrid, h=hierarchy)
         else:  # the first method again, V-cycle-preconditioned (jax's GMRES stops on the
             # preconditioned residual, which the V-cycle can shrink while the true one stays)
             meth, pcs = method, lambda: preconditioners(fallback_multigrid)  # set up inside the branch

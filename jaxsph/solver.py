@@ -167,14 +167,15 @@ def accept_threshold(config: Config, tol: float) -> float:
 
 
 def ppe_solver(config: Config):
-    """solve(ppe, p_guess, xi, zeta) -> (SolveResult, used_fallback): the configured PPE solve
-    (method, tolerance, fallback, preconditioner; the multigrid cells fixed by the box; "auto"
-    decides from the particle count, a static shape, when the step is traced, and where it takes
-    Jacobi from AUTO_MIN_PARTICLES up, a failed solve is redone with the multigrid cycle)."""
+    """solve(ppe, p_guess, xi, zeta, tol=None, hierarchy=None) -> (SolveResult, used_fallback): the
+    configured PPE solve (method, tolerance, fallback, preconditioner; the multigrid cells fixed by
+    the box; "auto" decides from the particle count, a static shape, when the step is traced, and
+    where it takes Jacobi from AUTO_MIN_PARTICLES up, a failed solve is redone with the multigrid
+    cycle); hierarchy: the matrix's multigrid set-up done already (``ppe_setup``)."""
     cells = multigrid_cells(config) if config.ppe_precond != "jacobi" else None
 
-    def solve(ppe, p_guess, xi, zeta, tol=None):
-        use = cells is not None and (config.ppe_precond == "multigrid" or mg.worthwhile(cells, xi.shape[0]))
+    def solve(ppe, p_guess, xi, zeta, tol=None, hierarchy=None):
+        use = _uses_multigrid(config, cells, xi.shape[0])
         rescue = cells is not None and not use and xi.shape[0] >= mg.AUTO_MIN_PARTICLES  # "auto" chose Jacobi
         tol = config.ppe_tol if tol is None else tol
         return pressure.solve(ppe, p_guess, method=config.ppe_solver, tol=tol,
@@ -182,9 +183,27 @@ def ppe_solver(config: Config):
                               accept=accept_threshold(config, tol), multigrid=(cells, xi, zeta) if use else None,
                               fallback_multigrid=(cells, xi, zeta) if rescue else None,
                               precision=config.ppe_precision, inner_tol=config.ppe_inner_tol,
-                              cycle=config.multigrid_cycle)
+                              cycle=config.multigrid_cycle, hierarchy=hierarchy if use else None)
 
     return solve
+
+
+def _uses_multigrid(config: Config, cells, n: int) -> bool:
+    """Whether the PPE solve is multigrid-preconditioned for n particles (static)."""
+    return cells is not None and (config.ppe_precond == "multigrid" or mg.worthwhile(cells, n))
+
+
+def ppe_setup(config: Config):
+    """setup(ppe, xi, zeta) -> the multigrid hierarchy of ppe's matrix, or None where the solve is
+    not multigrid-preconditioned: set up once for the solves of one matrix (a step's PPE and its
+    re-projections, whose matrices are the same: ``pressure.assemble``'s coefficients depend on
+    the particles and the surface flags only)."""
+    cells = multigrid_cells(config) if config.ppe_precond != "jacobi" else None
+
+    def setup(ppe, xi, zeta):
+        return pressure.multigrid_setup(ppe, cells, xi, zeta) if _uses_multigrid(config, cells, xi.shape[0]) else None
+
+    return setup
 
 
 def relaxation_target(config: Config, previous, rho, rho0_ref):
@@ -326,7 +345,8 @@ def make_step(config: Config):
                                 alpha=params.alpha, dt=dt, gravity=params.gravity, p_surface=p_surf,
                                 interior=interior)
         guess = s.p + dt * s.p_rate if config.ppe_guess == "extrapolated" else s.p
-        sol, fell_back = solve_ppe(ppe, guess, s.xi, s.zeta)
+        shared = ppe_setup(config)(ppe, s.xi, s.zeta) if config.reproject else None  # one set-up, every solve
+        sol, fell_back = solve_ppe(ppe, guess, s.xi, s.zeta, hierarchy=shared)
         p_new = sol.x.astype(dtype)
         if config.clamp_pressure:  # no tension at a free surface (Config.clamp_pressure)
             clamped = jnp.maximum(p_new, 0.0)
@@ -359,7 +379,7 @@ def make_step(config: Config):
             div_1 = co.physical_divergence(grad1(u1), grad1(v1), hp)
             ppe_q = pressure.assemble(pr, lap, fluid, free, y_phys, div_1, rho, rho0=rho0, rho0_ref=rho,
                                       alpha=0.0, dt=dt, gravity=0.0, interior=interior)
-            sol_q = solve_ppe(ppe_q, jnp.zeros_like(s.p), s.xi, s.zeta, tol=config.reproject_tol)[0]
+            sol_q = solve_ppe(ppe_q, jnp.zeros_like(s.p), s.xi, s.zeta, tol=config.reproject_tol, hierarchy=shared)[0]
             rp_it = rp_it + sol_q.iterations
             rp_ok = rp_ok & (sol_q.residual <= accept_threshold(config, config.reproject_tol))
             gq = pressure_gradient(sol_q.x.astype(dtype))

@@ -260,3 +260,23 @@ def test_coarsest_level_is_the_first_that_keeps_few_cells(monkeypatch):
         out[dense_max] = (int(r.iterations), np.asarray(r.x))
     np.testing.assert_allclose(out[mg.COARSEST][1], out[0][1], atol=1e-7 * np.abs(out[0][1]).max())
     assert out[mg.COARSEST][0] <= out[0][0], (out[mg.COARSEST][0], out[0][0])
+
+
+def test_reprojections_share_the_steps_multigrid_set_up(system, monkeypatch):
+    """A step with re-projections (Config.reproject) sets the multigrid up once for its PPE and its
+    re-projections, whose matrices are the same (``solver.ppe_setup``): the step equals, to
+    rounding, the step whose every solve sets up its own hierarchy (a hierarchy of another matrix
+    would still converge, but to other iterates: the re-projections' tolerance is 1e-3)."""
+    c = dataclasses.replace(system["config"], reproject=2, reproject_tol=1e-3)
+    carry = (system["state"], system["nbrs"])
+    params = scenes.hydrostatic(rsin=6.0, d0=1.25).params
+    shared = jax.jit(solver.make_step(c))(carry, params)
+    monkeypatch.setattr(solver, "ppe_setup", lambda config: (lambda ppe, xi, zeta: None))
+    own = jax.jit(solver.make_step(c))(carry, params)
+    (s1, _), i1 = shared
+    (s2, _), i2 = own
+    assert int(i1["reproject_iterations"]) == int(i2["reproject_iterations"]) > 0
+    assert int(i1["ppe_iterations"]) == int(i2["ppe_iterations"])
+    for k in ("u", "v", "p", "xi", "zeta"):
+        a, b = np.asarray(getattr(s1, k)), np.asarray(getattr(s2, k))
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * max(np.max(np.abs(b)), 1.0))
