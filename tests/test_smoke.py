@@ -363,6 +363,16 @@ def test_ppe_guess_benchmark_smoke(tmp_path):
     assert row["max_pressure_difference"] <= 1e-6 * row["pressure_scale"] and row["same_rebuild"]
 
 
+def test_ppe_setup_share_benchmark_smoke(tmp_path):
+    """benchmarks/ppe_setup_share.py at tiny size: the shared and the own set-up compiled apart,
+    every step taken, the same iterations and the same pressures (the same hierarchy), JSON."""
+    row = _two_variant_row(tmp_path, "ppe_setup_share")
+    shared, own = row["variants"]["shared"], row["variants"]["own"]
+    assert shared["status"] == own["status"] == 0 and shared["compile_s"] > 0.5 and own["compile_s"] > 0.5
+    assert shared["ppe_iterations_mean"] == own["ppe_iterations_mean"]
+    assert row["max_pressure_difference"] <= 1e-12 * row["pressure_scale"] and row["same_rebuild"]
+
+
 def test_cores_benchmark_smoke(tmp_path):
     """benchmarks/cores.py at tiny size, jaxsph only: one child pinned to one CPU (XLA compiles
     for it: the child sees one core), one free on every CPU this process may use, the same PPE
