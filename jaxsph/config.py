@@ -81,10 +81,12 @@ STILL_WATER = dict(relaxation_target="initial", wall_vstar="gravity", free_surfa
 # damps 0.56 xsph_eps a step, so less per second the longer the step (9 /s at the force limit),
 # and the paper's viscous term grows the surface rows' modes at a rate per second (nu Re(lambda) =
 # 10-60 /s at d0 = 0.5 cm, R = 20 cm with kernel_frame "physical"; the run crossed a wall at 3 s):
-# the dissipative viscous Laplacian has no growing mode, and with the surface XSPH at 0.1 the
-# paper's full case holds at R = 2 / 6 / 10 cm (the paper's kernel) and 10-24 cm (the physical one)
-# (benchmarks/README.md "The viscous term's growing surface modes").
-LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1, viscous_laplacian="dissipative")
+# the signed viscous Laplacian (SPH(2)'s rows but its one-sided ones) has no growing mode and
+# keeps the interior's SPH(2) damping, which the dissipative one loses (with it, as with nu = 0,
+# the paper's kernel at R = 14 cm crosses a wall at 6-7 s); with the surface XSPH at 0.1 the
+# paper's full case holds at R = 2-14 cm (the paper's kernel) and 10-24 cm (the physical one)
+# (benchmarks/README.md "The viscous term's growing surface modes", "The signed viscous Laplacian").
+LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1, viscous_laplacian="signed")
 
 # A faster forward dam break with the adaptive step (Config.adaptive_dt): Courant 0.3 instead of
 # 0.2, and the PPE solved to 1e-4 instead of 1e-8 (PySPH's sisph solves to 5e-2). Measured
@@ -175,8 +177,10 @@ class Config:
     surface rows' growth is nu Re(lambda) = 10.6 /s at the start at R = 20 cm, d0 = 0.5 cm with
     the physical kernel, 16 / 59 /s at the states of 3.7 / 10 s (1.6 /s
     at the start with the paper's kernel): above what LONG_STEP's surface XSPH damps at the
-    force-limit step (9 /s), the run crossed a wall at 2.5-3.5 s; with "dissipative" it holds the
-    10 s (benchmarks/README.md "The viscous term's growing surface modes").
+    force-limit step (9 /s), the run crossed a wall at 2.5-3.5 s; with "dissipative" or "signed"
+    (LONG_STEP's) it holds the 10 s; with the paper's kernel at R = 14 cm "dissipative" crosses a
+    wall at 6-7 s as nu = 0 does, "scheme" and "signed" hold (benchmarks/README.md "The viscous
+    term's growing surface modes", "The signed viscous Laplacian").
     relaxation_target: the density the relaxation term of eq. (11) aims at, "lattice" (default,
     rho0_ref, the paper) or "initial" (each particle's kernel density of its first step, kept in
     State.rho_target): the scene's initial lattice is then at rest for the term, so the rows

@@ -50,8 +50,8 @@ def test_long_option_sets_get_short_file_names():
     extra = dict(jaxsph.STILL_WATER, **jaxsph.LONG_STEP, adaptive_dt=True, dt=1.0)
     assert bench.suffix(extra) == "_STILL_WATER_LONG_STEP_adaptive_dtTrue_dt1.0"
     assert bench.suffix(dict(extra, shifting=True)) == "_LONG_STEP_adaptive_dtTrue_clamp_wall_pressureFalse_dt1.0" \
-        "_free_surface_framephysical_hydrostatic_splitTrue_normal_wallsbelow_relaxation_targetinitial" \
-        "_shiftingTrue_surface_coneTrue_wall_vstargravity"
+        "_free_surface_framephysical_hydrostatic_splitTrue_normal_wallsbelow_ppe_guessextrapolated" \
+        "_relaxation_targetinitial_shiftingTrue_surface_coneTrue_wall_vstargravity"
 
 
 def test_hydrostatic_and_ppe_benchmarks_smoke(tmp_path, bench):
