@@ -82,8 +82,8 @@ STILL_WATER = dict(relaxation_target="initial", wall_vstar="gravity", free_surfa
 # and the paper's viscous term grows the surface rows' modes at a rate per second (nu Re(lambda) =
 # 10-60 /s at d0 = 0.5 cm, R = 20 cm with kernel_frame "physical"; the run crossed a wall at 3 s):
 # the signed viscous Laplacian (SPH(2)'s rows but its one-sided ones) has no growing mode and
-# keeps the interior's SPH(2) damping, which the dissipative one loses (with it, as with nu = 0,
-# the paper's kernel at R = 14 cm crosses a wall at 6-7 s); with the surface XSPH at 0.1 the
+# keeps SPH(2)'s interior rows (with the dissipative one, as with nu = 0, the paper's kernel at
+# R = 14 cm crosses a wall at 6-7 s; the mechanism not traced); with the surface XSPH at 0.1 the
 # paper's full case holds at R = 2-14 cm (the paper's kernel) and 10-24 cm (the physical one)
 # (benchmarks/README.md "The viscous term's growing surface modes", "The signed viscous Laplacian").
 LONG_STEP = dict(reproject=4, reproject_tol=1e-3, xsph_eps=0.1, viscous_laplacian="signed")
