@@ -172,7 +172,7 @@ def ppe_solver(config: Config):
     the box; "auto" decides from the particle count, a static shape, when the step is traced, and
     where it takes Jacobi from AUTO_MIN_PARTICLES up, a failed solve is redone with the multigrid
     cycle); hierarchy: the matrix's multigrid set-up done already (``ppe_setup``)."""
-    cells = multigrid_cells(config) if config.ppe_precond != "jacobi" else None
+    cells = _ppe_cells(config)
 
     def solve(ppe, p_guess, xi, zeta, tol=None, hierarchy=None):
         use = _uses_multigrid(config, cells, xi.shape[0])
@@ -188,6 +188,11 @@ def ppe_solver(config: Config):
     return solve
 
 
+def _ppe_cells(config: Config):
+    """The multigrid cells of the PPE's preconditioner (None where it is Jacobi)."""
+    return multigrid_cells(config) if config.ppe_precond != "jacobi" else None
+
+
 def _uses_multigrid(config: Config, cells, n: int) -> bool:
     """Whether the PPE solve is multigrid-preconditioned for n particles (static)."""
     return cells is not None and (config.ppe_precond == "multigrid" or mg.worthwhile(cells, n))
@@ -198,7 +203,7 @@ def ppe_setup(config: Config):
     not multigrid-preconditioned: set up once for the solves of one matrix (a step's PPE and its
     re-projections, whose matrices are the same: ``pressure.assemble``'s coefficients depend on
     the particles and the surface flags only)."""
-    cells = multigrid_cells(config) if config.ppe_precond != "jacobi" else None
+    cells = _ppe_cells(config)
 
     def setup(ppe, xi, zeta):
         return pressure.multigrid_setup(ppe, cells, xi, zeta) if _uses_multigrid(config, cells, xi.shape[0]) else None
