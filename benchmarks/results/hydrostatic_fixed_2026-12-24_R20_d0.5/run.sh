@@ -4,9 +4,9 @@
 # code (SNAP, a git worktree of the commit named in the log). Resumable: the same command continues the run
 # from the last state in $RUNS/work (a SIGTERM writes the last completed 200-step chunk).
 SNAP=${SNAP:?a worktree of the code}
-RUNS=${RUNS:-/work/jaxsph_runs/d0.5_fixed_R20}
+RUNS=${RUNS:-/work/jaxsph_runs/d0.5_fixed_R20_guess}  # the extrapolated start (STILL_WATER's since 2026-12-24, evening)
 mkdir -p $RUNS
-X='{"relaxation_target": "initial", "wall_vstar": "gravity", "free_surface_frame": "physical", "clamp_wall_pressure": false, "normal_walls": "below", "surface_cone": true, "shifting": false, "hydrostatic_split": true, "kernel_frame": "physical"}'
+X='{"relaxation_target": "initial", "wall_vstar": "gravity", "free_surface_frame": "physical", "clamp_wall_pressure": false, "normal_walls": "below", "surface_cone": true, "shifting": false, "hydrostatic_split": true, "ppe_guess": "extrapolated", "kernel_frame": "physical"}'
 cd $SNAP
 export PYTHONPATH=$SNAP
 echo "$(date -u) start, code $(git -C $SNAP rev-parse --short HEAD)" >> $RUNS/R20.log
