@@ -134,6 +134,14 @@ def speed_scenes(small: bool) -> dict:
             "cadam": ("CADAM d0=0.05 m", lambda: sc.cadam_bump(d0=0.05), 300)}
 
 
+def long_step_tank(d0: float = 0.5, **config):
+    """The paper's tank (R = 6 cm) with STILL_WATER + LONG_STEP at the force limit (the adaptive
+    step bounded by 1 s): the scene the re-projection benchmarks time; config: more overrides."""
+    from jaxsph import LONG_STEP, STILL_WATER, scenes as sc
+
+    return sc.hydrostatic(rsin=6.0, d0=d0, adaptive_dt=True, dt=1.0, **{**STILL_WATER, **LONG_STEP, **config})
+
+
 def developed(scene, steps: int, room: float = 1.3):
     """(config, state, nbrs, search): ``scene`` run ``steps`` steps from rest (multigrid levels
     sized as ``jaxsph.run`` sizes them), then a fresh neighbor list with ``room`` x its slots and

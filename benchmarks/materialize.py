@@ -74,7 +74,7 @@ def measure(make, develop: int, steps: int, rounds: int, variants: dict = MATERI
         (s1, _), info = jax.block_until_ready(chunk(sc.params, s, nb))
         _, cap = jax.jit(lambda c, p: solver.make_step(config)(c, p, capture=True))((s1, nb), sc.params)
         solve = jax.jit(lambda g, cap=cap, st=s1, sv=solver.ppe_solver(config): sv(cap["ppe"], g, st.xi, st.zeta)[0])
-        guess = s1.p + cap["dt"] * s1.p_rate if config.ppe_guess == "extrapolated" else s1.p  # as the step starts it
+        guess = solver.ppe_start(config, s1, cap["dt"])  # as the step starts it
         res = solve(guess)
         rebuild = jax.jit(lambda s, nb, b=sc.params.bathymetry: search.grid._rebuild(
             search.grid._shifted(*search.positions(s.xi, s.zeta, b)), nb))

@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import long_step_tank  # noqa: E402
 from materialize import _setting, cli  # noqa: E402
 
 GUESSES = {g: ((lambda: _setting("on")), (lambda config, g=g: dataclasses.replace(config, ppe_guess=g)))
@@ -27,7 +28,7 @@ def scenes(small: bool) -> dict:
     """{label: (scene maker, steps to develop, steps a chunk)}."""
     import pysph_compare
     from jaxsph import scenes as sc
-    from jaxsph.config import FAST_DAMBREAK, LONG_STEP, STILL_WATER
+    from jaxsph.config import FAST_DAMBREAK, STILL_WATER
 
     x = dict(ppe_guess="extrapolated")
     if small:
@@ -35,9 +36,7 @@ def scenes(small: bool) -> dict:
     return {"PySPH dam break d0=1 cm": (lambda: pysph_compare.scene(0.01, 1e-3, "multigrid", **x), 60, 5),
             "tank d0=0.5 cm R=6 STILL_WATER fixed dt": (
                 lambda: sc.hydrostatic(rsin=6.0, d0=0.5, **STILL_WATER), 40, 10),
-            "tank d0=0.5 cm R=6 STILL_WATER+LONG_STEP adaptive": (
-                lambda: sc.hydrostatic(rsin=6.0, d0=0.5, adaptive_dt=True, dt=1.0, **STILL_WATER, **LONG_STEP),
-                40, 10),
+            "tank d0=0.5 cm R=6 STILL_WATER+LONG_STEP adaptive": (long_step_tank, 40, 10),
             "CADAM d0=0.05 m FAST_DAMBREAK": (
                 lambda: sc.cadam_bump(d0=0.05, adaptive_dt=True, **FAST_DAMBREAK, **x), 300, 10)}
 

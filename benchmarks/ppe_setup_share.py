@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import long_step_tank  # noqa: E402
 from materialize import _setting, cli  # noqa: E402
 
 _SHARED = None
@@ -37,14 +38,10 @@ VARIANTS = {"shared": ((lambda: _sharing(True)), (lambda c: c)), "own": ((lambda
 
 def scenes(small: bool) -> dict:
     """{label: (scene maker, steps to develop, steps a chunk)}."""
-    from jaxsph import LONG_STEP, STILL_WATER, scenes as sc
-
     if small:
-        return {"tank d0=2.5 cm R=6 LONG_STEP, one re-projection": (lambda: sc.hydrostatic(
-            rsin=6.0, d0=2.5, adaptive_dt=True, dt=1.0, ppe_precond="multigrid", **STILL_WATER,
-            **dict(LONG_STEP, reproject=1)), 5, 3)}
-    return {"tank d0=0.5 cm R=6 LONG_STEP": (lambda: sc.hydrostatic(
-        rsin=6.0, d0=0.5, adaptive_dt=True, dt=1.0, **STILL_WATER, **LONG_STEP), 20, 10)}
+        return {"tank d0=2.5 cm R=6 LONG_STEP, one re-projection": (
+            lambda: long_step_tank(2.5, ppe_precond="multigrid", reproject=1), 5, 3)}
+    return {"tank d0=0.5 cm R=6 LONG_STEP": (long_step_tank, 20, 10)}
 
 
 def main(argv=None):

@@ -28,7 +28,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import developed, speed_scenes, write  # noqa: E402
+from common import developed, long_step_tank, speed_scenes, write  # noqa: E402
 
 STEP = "make_step.<locals>.step"
 
@@ -38,9 +38,7 @@ def scenes(small: bool):
     the paper's tank with ``STILL_WATER`` + ``LONG_STEP`` at the force limit (its re-projections)."""
     out = {k: (make, develop) for k, (_, make, develop) in speed_scenes(small).items()}
     if not small:
-        from jaxsph import LONG_STEP, STILL_WATER, scenes as sc
-        out["tank_long"] = (lambda: sc.hydrostatic(rsin=6.0, d0=0.5, adaptive_dt=True, dt=1.0, **STILL_WATER,
-                                                   **LONG_STEP), 20)
+        out["tank_long"] = (long_step_tank, 20)
     return out
 
 

@@ -211,6 +211,12 @@ def ppe_setup(config: Config):
     return setup
 
 
+def ppe_start(config: Config, s: st.State, dt):
+    """The PPE solve's start (N,) for state s and the step dt (Config.ppe_guess): s.p, or
+    s.p + dt s.p_rate ("extrapolated")."""
+    return s.p + dt * s.p_rate if config.ppe_guess == "extrapolated" else s.p
+
+
 def relaxation_target(config: Config, previous, rho, rho0_ref):
     """The density (N,) or scalar the relaxation term of eq. (11) aims at (Config.relaxation_target).
 
@@ -349,9 +355,8 @@ def make_step(config: Config):
         ppe = pressure.assemble(pr, lap, fluid, free, y_phys, div, rho, rho0=rho0, rho0_ref=target,
                                 alpha=params.alpha, dt=dt, gravity=params.gravity, p_surface=p_surf,
                                 interior=interior)
-        guess = s.p + dt * s.p_rate if config.ppe_guess == "extrapolated" else s.p
         shared = ppe_setup(config)(ppe, s.xi, s.zeta) if config.reproject else None  # one set-up, every solve
-        sol, fell_back = solve_ppe(ppe, guess, s.xi, s.zeta, hierarchy=shared)
+        sol, fell_back = solve_ppe(ppe, ppe_start(config, s, dt), s.xi, s.zeta, hierarchy=shared)
         p_new = sol.x.astype(dtype)
         if config.clamp_pressure:  # no tension at a free surface (Config.clamp_pressure)
             clamped = jnp.maximum(p_new, 0.0)
