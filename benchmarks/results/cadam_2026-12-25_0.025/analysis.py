@@ -147,9 +147,15 @@ def g4_bore(data, runs, after=8.0, level=0.4):
 
 
 def main():
+    import argparse
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--schemes", nargs="+", default=list(RUNS), help="the 0.025 m runs to read (a run still being "
+                    "written must be left out)")
+    schemes = ap.parse_args().schemes
     convergence()
     data = scenes.cadam_data()
-    runs = [(dict(scheme=s), io.read_gauges(str(h5))) for s, h5 in RUNS.items() if h5.exists()]
+    runs = [(dict(scheme=s), io.read_gauges(str(h5))) for s, h5 in RUNS.items() if s in schemes and h5.exists()]
     if not runs:
         return
     cadam.gauge_figure(plt, data, runs, HERE / "gauges.png", lambda m: f"{m['scheme']}, FAST_DAMBREAK, d0 = 0.025 m")
