@@ -36,7 +36,7 @@ def ritter_arrivals(data, threshold=0.02 * H0) -> dict:
     for n, x in CADAM_GAUGES:
         if GATE < x <= BUMP_TOE and n in data:
             t = ritter_arrival(x - GATE, threshold, G, H0)
-            measured = arrival_time(data[n]["t"], data[n]["depth"], threshold)
+            measured = arrival_time(data[n]["t"], data[n]["depth"], threshold, base=0.0)  # a dry bed
             out[n] = {"ritter": t, "measured": measured, "error": (t - measured) / measured}
     return out
 

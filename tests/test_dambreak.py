@@ -128,6 +128,10 @@ def test_cadam_data_and_gauge_metrics():
     assert m["nrmse"] == 0 and math.isclose(m["arrival_sim"], 2.1) and m["arrival_error"] == 0
     late = compare_gauge(t, np.where(t > 2.5, 0.3, 0.0), t, dep, 0.75)
     assert math.isclose(late["arrival_error"], 0.5 / 2.1) and late["nrmse"] > 0
+    # a measured record that begins at the front (0.02 m, then 0.05 m) rises above the run's dry start
+    starts = np.array([2.0, 2.1, 3.0, 10.0]), np.array([0.02, 0.05, 0.3, 0.3])
+    assert compare_gauge(t, dep, *starts, 0.75, threshold=0.03)["arrival_data"] == 2.1
+    assert compare_gauge(t, dep, *starts, 0.75, threshold=0.01)["arrival_data"] == 2.0
 
 
 def test_ritter_arrival_inverts_ritters_profile():

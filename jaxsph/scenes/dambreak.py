@@ -227,8 +227,10 @@ def compare_gauge(t_sim, depth_sim, t_data, depth_data, h0, threshold=None):
     """Simulated against measured depth at one gauge.
 
     Returns {"nrmse": RMSE / H0 over the measured times within the simulated span,
-    "arrival_sim", "arrival_data" [s] (rise of ``threshold``, default 0.02 H0, above the initial
-    depth), "arrival_error" (relative to the measured arrival), "t_covered" (last compared time)}.
+    "arrival_sim", "arrival_data" [s] (rise of ``threshold``, default 0.02 H0, above the
+    simulated record's initial depth, the still water both start from: a digitized record may
+    begin at the front, as CADAM's do at G4-G13 with 0.01-0.02 m), "arrival_error" (relative to
+    the measured arrival), "t_covered" (last compared time)}.
     """
     t_sim, depth_sim = np.asarray(t_sim, float), np.asarray(depth_sim, float)
     t_data, depth_data = np.asarray(t_data, float), np.asarray(depth_data, float)
@@ -236,7 +238,7 @@ def compare_gauge(t_sim, depth_sim, t_data, depth_data, h0, threshold=None):
     inside = t_data <= t_sim[-1]
     err = np.interp(t_data[inside], t_sim, depth_sim) - depth_data[inside]
     a_sim = arrival_time(t_sim, depth_sim, threshold)
-    a_data = arrival_time(t_data, depth_data, threshold)
+    a_data = arrival_time(t_data, depth_data, threshold, base=depth_sim[0])
     return {"nrmse": float(np.sqrt(np.mean(err**2)) / h0) if err.size else math.nan,
             "arrival_sim": a_sim, "arrival_data": a_data,
             "arrival_error": (a_sim - a_data) / a_data if np.isfinite(a_data) else math.nan,

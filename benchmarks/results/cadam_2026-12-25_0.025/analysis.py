@@ -78,13 +78,15 @@ def windows(data, g):
 
 def first_water(data, runs):
     """{threshold: {gauge: {"data": [s], "ritter": error (G4, G10), run label: error}}}: the first water
-    at each rise of THRESHOLDS x H0 above the initial depth, errors relative to the measured time."""
+    at each rise of THRESHOLDS x H0 above the initial depth (the flume's still water for the data),
+    errors relative to the measured time."""
     out = {}
     for f in THRESHOLDS:
         thr = f * cadam.H0
         out[f] = {}
         for n, ref in data.items():
-            a = arrival_time(ref["t"], ref["depth"], thr)
+            x = np.array([ref["x"]])  # the measured rise above the flume's still water (a record may begin at the front)
+            a = arrival_time(ref["t"], ref["depth"], thr, base=float(shallow_water.initial_depth(x, shallow_water.bed(x))[0]))
             row = {"data": a}
             if cadam.GATE < ref["x"] <= cadam.BUMP_TOE:
                 row["ritter"] = (ritter_arrival(ref["x"] - cadam.GATE, thr, cadam.G, cadam.H0) - a) / a
