@@ -35,6 +35,7 @@ from jaxsph.scenes.dambreak import arrival_time, ritter_arrival  # noqa: E402
 WORK = Path("/work/jaxsph_runs/s48/cadam_work")
 RUNS = {s: WORK / f"cadam_{s}_d0.025_adaptive_dtTrue_courant0.3_dt0.003686675090728874_ppe_tol0.0001.h5"
         for s in ("2nd-1st", "0th-0th")}
+RUNS["2nd-1st bound 0.95x"] = WORK / "cadam_2nd-1st_d0.025_adaptive_dtTrue_courant0.3_dt0.0035_ppe_tol0.0001.h5"  # run_member.sh
 FRICTION = {law: Path("/work/jaxsph_runs/s47_friction/cadam_work") / f"cadam_2nd-1st_d0.03_adaptive_dtTrue{tag}_bed_roughness0.001017_courant0.3_dt0.004424010108874648_ppe_tol0.0001.h5"
             for law, tag in (("log_layer", ""), ("manning", "_bed_friction_lawmanning"))}  # cadam_friction_2026-12-24_0.03
 WINDOWS = [(0, 3), (3, 5), (5, 10), (10, 20), (20, 30), (30, 40)]
