@@ -57,11 +57,13 @@ def convergence():
 
 
 def windows(data, g):
+    """Per gauge: the nRMSE and first water of ``cadam.gauge_scores``, the error by WINDOWS and the
+    nRMSE with the record shifted by its first-water error."""
+    scores = cadam.gauge_scores(g, data)
     out = {}
     for n, ref in data.items():
-        t, depth = ref["t"], ref["depth"]
-        inside = t <= g[n]["t"][-1]
-        t, depth = t[inside], depth[inside]
+        inside = ref["t"] <= g[n]["t"][-1]
+        t, depth = ref["t"][inside], ref["depth"][inside]
         err = (np.interp(t, g[n]["t"], g[n]["depth"]) - depth) / cadam.H0
         total = float(np.sum(err**2))
         by = {}
@@ -69,10 +71,9 @@ def windows(data, g):
             w = (t >= a) & (t < b)
             by[f"{a}-{b} s"] = dict(rms=float(np.sqrt(np.mean(err[w] ** 2))) if w.any() else None,
                                     share=float(np.sum(err[w] ** 2) / total))
-        thr = 0.02 * cadam.H0
-        shift = arrival_time(ref["t"], ref["depth"], thr) - arrival_time(g[n]["t"], g[n]["depth"], thr)
+        shift = scores[n]["arrival_data"] - scores[n]["arrival_sim"]
         aligned = (np.interp(t, g[n]["t"] + shift, g[n]["depth"]) - depth) / cadam.H0
-        out[n] = dict(nrmse=float(np.sqrt(np.mean(err**2))), windows=by, first_water_shift_s=float(shift),
+        out[n] = dict(nrmse=scores[n]["nrmse"], windows=by, first_water_shift_s=float(shift),
                       nrmse_shifted_to_first_water=float(np.sqrt(np.mean(aligned**2))))
     return out
 
