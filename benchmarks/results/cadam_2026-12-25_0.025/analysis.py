@@ -52,10 +52,6 @@ def points(scheme):
     return [f for f in out if f.exists()]
 
 
-def convergence():
-    chart(collect(points), HERE, "python " + str(Path(__file__).relative_to(R.parent.parent)))
-
-
 def windows(data, g):
     """Per gauge: the nRMSE and first water of ``cadam.gauge_scores``, the error by WINDOWS and the
     nRMSE with the record shifted by its first-water error."""
@@ -116,21 +112,19 @@ def g4_bore(data, runs, after=8.0, level=0.4):
     return out
 
 
-def main():
-    import argparse
-
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--schemes", nargs="+", default=list(RUNS), help="the 0.025 m runs to read (a run still being "
-                    "written must be left out)")
-    schemes = ap.parse_args().schemes
-    convergence()
+def report(here: Path, run_files: dict, points_of, d0: str, command: str):
+    """convergence.png / .json (the points ``points_of(scheme)`` lists), and for the runs
+    ``run_files`` ({scheme label: HDF5}, missing files skipped; all at spacing ``d0`` [m]) gauges.png and windows.json in ``here``:
+    the error by window, first water at THRESHOLDS (with the friction runs, the shallow-water
+    reference and Ritter) and G4's reflected bore."""
+    chart(collect(points_of), here, command)
     data = scenes.cadam_data()
-    runs = [(dict(scheme=s), io.read_gauges(str(h5))) for s, h5 in RUNS.items() if s in schemes and h5.exists()]
+    runs = [(dict(scheme=s), io.read_gauges(str(h5))) for s, h5 in run_files.items() if h5.exists()]
     if not runs:
         return
-    cadam.gauge_figure(plt, data, runs, HERE / "gauges.png", lambda m: f"{m['scheme']}, FAST_DAMBREAK, d0 = 0.025 m")
+    cadam.gauge_figure(plt, data, runs, here / "gauges.png", lambda m: f"{m['scheme']}, FAST_DAMBREAK, d0 = {d0} m")
     out = {m["scheme"]: windows(data, g) for m, g in runs}
-    labelled = {f"{m['scheme']} d0 = 0.025 m": g for m, g in runs}
+    labelled = {f"{m['scheme']} d0 = {d0} m": g for m, g in runs}
     labelled.update({f"2nd-1st d0 = 0.03 m, {law}": io.read_gauges(str(h5)) for law, h5 in FRICTION.items() if h5.exists()})
     for n in (0.0, 0.0125):  # the 1D shallow-water reference, instant gate, dx = 0.02 m
         labelled[f"shallow water n = {n:g}"] = shallow_water.simulate(dx=0.02, manning=n)[0]
@@ -140,8 +134,20 @@ def main():
         for n, w in gs.items():
             print(s, n, f"nRMSE {w['nrmse']:.3f}", f"shifted {w['first_water_shift_s']:+.2f} s -> {w['nrmse_shifted_to_first_water']:.3f}",
                   {k: (None if v["rms"] is None else round(v["rms"], 3), round(v["share"], 2)) for k, v in w["windows"].items()})
-    (HERE / "windows.json").write_text(json.dumps(dict(runs={s: str(h5) for s, h5 in RUNS.items()}, friction_runs={k: str(v) for k, v in FRICTION.items()},
-                                                    gauges=out, first_water={str(f): v for f, v in arrivals.items()}, g4_bore=bore), indent=1))
+    (here / "windows.json").write_text(json.dumps(dict(command=command, runs={s: str(h5) for s, h5 in run_files.items()},
+                                                       friction_runs={k: str(v) for k, v in FRICTION.items()}, gauges=out,
+                                                       first_water={str(f): v for f, v in arrivals.items()}, g4_bore=bore), indent=1))
+
+
+def main():
+    import argparse
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--schemes", nargs="+", default=list(RUNS), help="the 0.025 m runs to read (a run still being "
+                    "written must be left out)")
+    schemes = ap.parse_args().schemes
+    report(HERE, {s: h5 for s, h5 in RUNS.items() if s in schemes}, points, "0.025",
+           "python " + str(Path(__file__).relative_to(R.parent.parent)))
 
 
 if __name__ == "__main__":
