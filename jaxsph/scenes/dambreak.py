@@ -231,6 +231,11 @@ def compare_gauge(t_sim, depth_sim, t_data, depth_data, h0, threshold=None):
     simulated record's initial depth, the still water both start from: a digitized record may
     begin at the front, as CADAM's do at G4-G13 with 0.01-0.02 m), "arrival_error" (relative to
     the measured arrival), "t_covered" (last compared time)}.
+
+    A lone particle over a gauge reads 2/3 d0 (``gauges.depth``'s kernel at its peak): where that is
+    above ``threshold`` the simulated arrival is the first particle's, where it is below, a
+    thicker film's (CADAM at 0.02 H0: d0 above or below 0.0225 m). Compare arrivals across
+    spacings at a threshold above 2/3 d0 as well (benchmarks/README.md, "Finer again").
     """
     t_sim, depth_sim = np.asarray(t_sim, float), np.asarray(depth_sim, float)
     t_data, depth_data = np.asarray(t_data, float), np.asarray(depth_data, float)
