@@ -27,9 +27,7 @@ RUNS = {s: Path("/work/jaxsph_runs/s49/cadam_work") / f"cadam_{s}_d0.02_adaptive
 def record_differences(runs: dict) -> dict:
     """{"a vs b": {gauge: RMS of depth_a - depth_b over 0-40 s, on a 0.01 s grid, / H0}} for each
     pair of ``runs`` ({label: HDF5})."""
-    from jaxsph import io
-
-    g = {k: io.read_gauges(str(h5)) for k, h5 in runs.items() if h5.exists()}
+    g = {k: a025.io.read_gauges(str(h5)) for k, h5 in runs.items() if h5.exists()}
     t = np.arange(0.0, 40.0, 0.01)
     labels = list(g)
     out = {}

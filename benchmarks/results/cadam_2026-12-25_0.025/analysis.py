@@ -114,9 +114,9 @@ def g4_bore(data, runs, after=8.0, level=0.4):
 
 def report(here: Path, run_files: dict, points_of, d0: str, command: str):
     """convergence.png / .json (the points ``points_of(scheme)`` lists), and for the runs
-    ``run_files`` ({scheme label: HDF5}, missing files skipped; all at spacing ``d0`` [m]) gauges.png and windows.json in ``here``:
-    the error by window, first water at THRESHOLDS (with the friction runs, the shallow-water
-    reference and Ritter) and G4's reflected bore."""
+    ``run_files`` ({scheme label: HDF5}, missing files skipped; all at spacing ``d0`` [m])
+    gauges.png and windows.json in ``here``: the error by window, first water at THRESHOLDS (with
+    the friction runs, the shallow-water reference and Ritter) and G4's reflected bore."""
     chart(collect(points_of), here, command)
     data = scenes.cadam_data()
     runs = [(dict(scheme=s), io.read_gauges(str(h5))) for s, h5 in run_files.items() if h5.exists()]
