@@ -283,6 +283,10 @@ class Config:
     at the first layer's height, from that layer's velocity) or "manning" (the stress of the
     depth-averaged Manning-Strickler law, n = k_s^(1/6) / (8.1 sqrt(g)), from each column's water
     depth and mean velocity: the shear a shallow-water model with that n applies).
+    eddy_viscosity: the Smagorinsky constant C_s of a sub-particle-scale eddy viscosity
+    nu_t = (C_s d0)^2 |S| added to the predictor's viscous term as div(nu_t grad v)
+    (``jaxsph.turbulence``; 0, the default: laminar nu only, compiled out; 0.12 is SPH's SPS value,
+    ``turbulence.SMAGORINSKY``). The adaptive step then also keeps dt <= 0.125 d0^2 / max nu_t.
     wall_guard: a fluid particle the step carries past a wall plane is mirrored back and loses
     its velocity into the wall (``stabilization.wall_guard``; counted per step in the diagnostics'
     ``wall_guarded``) instead of stopping the run with WALL_PENETRATION. Off by default (a still
@@ -370,6 +374,7 @@ class Config:
     reproject_tol: float = 1e-3
     bed_roughness: float = 0.0
     bed_friction_law: str = "log_layer"
+    eddy_viscosity: float = 0.0
     wall_guard: bool = False
     adaptive_dt: bool = False
     courant: float = 0.2
@@ -471,6 +476,7 @@ class Config:
         _positive("gauge_h", self.gauge_h)
         _nonnegative("shifting_dt", self.shifting_dt, "a time; 0: D every step")
         _nonnegative("bed_roughness", self.bed_roughness, "a roughness length; 0: off")
+        _nonnegative("eddy_viscosity", self.eddy_viscosity, "the Smagorinsky constant C_s, 0.12 in SPH's SPS; 0: off")
         if self.bed_friction_law not in BED_FRICTION_LAWS:
             raise ValueError(f"Config.bed_friction_law must be one of {BED_FRICTION_LAWS}, got {self.bed_friction_law!r}")
         if isinstance(self.support_slots, (bool, np.bool_)) or not (

@@ -8,7 +8,8 @@ One step (paper §2-4, corrected as in METHOD.md):
      Espanol-Revenga (eq. 23) stencils, the transformed Laplacian c_trans . D^ (eq. 17)
   3. <rho>_i and free-surface flags (<rho>_i < beta rho0_ref)
   4. predictor v* = v + dt (nu c_trans . D^ v + g)                       (eqs. 8, 19);
-     optionally a log-law bed shear on the first fluid layer (Config.bed_roughness)
+     optionally + div(nu_t grad v), a Smagorinsky eddy viscosity (Config.eddy_viscosity), and a
+     bed shear on the first fluid layer (Config.bed_roughness)
   5. PPE with relaxation (eq. 11, corrected sign), walls extrapolated     (jaxsph.pressure);
      negative pressures clamped to 0 (``Config.clamp_pressure``)
   6. corrector v = v* - dt/rho0 J grad^ p (1st-order model or Monaghan eq. 22)   (eq. 10);
@@ -34,7 +35,7 @@ from jax import lax
 from . import coordinates as co
 from . import kernels
 from . import operators as op
-from . import friction, gauges, pressure, stabilization
+from . import friction, gauges, pressure, stabilization, turbulence
 from . import multigrid as mg
 from . import state as st
 from .config import Config, Params
@@ -230,14 +231,17 @@ def relaxation_target(config: Config, previous, rho, rho0_ref):
     return jnp.where(previous > 0, previous, rho)
 
 
-def adaptive_dt(config: Config, params: Params, speed, metric=1.0):
+def adaptive_dt(config: Config, params: Params, speed, metric=1.0, nu_eddy=None):
     """The adaptive step [s] (METHOD.md §9): params.dt capped by the Courant limit courant d0 / |v|max,
     the viscous limit 0.125 d0^2 / (nu metric) and the force limit force_number sqrt(h / g); speed: the
     fastest fluid particle's speed (a scalar, the scene's length unit per s); metric: how much stiffer
-    the viscous Laplacian is than a flat bed's (``viscous_metric``)."""
+    the viscous Laplacian is than a flat bed's (``viscous_metric``); nu_eddy: the largest eddy
+    viscosity (``Config.eddy_viscosity``), whose dissipative term adds the limit 0.125 d0^2 / nu_eddy."""
     d0, h = config.d0, config.h
     dt = jnp.minimum(params.dt, config.courant * d0 / jnp.maximum(speed, 1e-30))
     dt = jnp.minimum(dt, 0.125 * d0 * d0 / jnp.maximum(params.nu * metric, 1e-30))
+    if nu_eddy is not None:
+        dt = jnp.minimum(dt, 0.125 * d0 * d0 / jnp.maximum(nu_eddy, 1e-30))
     return jnp.minimum(dt, config.force_number * jnp.sqrt(h / jnp.maximum(params.gravity, 1e-30)))
 
 
@@ -311,9 +315,15 @@ def make_step(config: Config):
         else:
             lap = op.Stencil(pr.idx, second.coef[..., :1] + second.coef[..., 1:2])
 
+        nu_t = None  # the eddy viscosity (N,) of the step's start (Config.eddy_viscosity, jaxsph.turbulence)
+        if config.eddy_viscosity > 0:
+            gu0, gv0 = grad1(s.u), grad1(s.v)
+            if config.transform:
+                gu0, gv0 = co.physical_gradient(gu0, hp), co.physical_gradient(gv0, hp)
+            nu_t = turbulence.smagorinsky_viscosity(gu0, gv0, config.eddy_viscosity * d0, fluid)
         if config.adaptive_dt:
             dt = adaptive_dt(config, params, jnp.max(jnp.where(fluid, kernels.safe_hypot(s.u, s.v), 0.0)),
-                             viscous_metric(config, hp, fluid))
+                             viscous_metric(config, hp, fluid), None if nu_t is None else jnp.max(nu_t))
         else:
             dt = jnp.asarray(params.dt, dtype)
 
@@ -336,8 +346,12 @@ def make_step(config: Config):
 
         # predictor (eq. 8 transformed, eq. 19); walls are no-slip, v = 0
         lap_nu = viscous_stencil(config, lap, pr, y_phys, jnp.asarray(h, dtype))
-        us = s.u + dt * params.nu * lap_nu(s.u)[:, 0]
-        vs = s.v + dt * (params.nu * lap_nu(s.v)[:, 0] - params.gravity)
+        fu, fv = params.nu * lap_nu(s.u)[:, 0], params.nu * lap_nu(s.v)[:, 0]
+        if nu_t is not None:  # + div(nu_t grad v), Morris's form on the dissipative Laplacian
+            eddy = turbulence.eddy_stencil(op.dissipative_laplacian_stencil(pr, y_phys, jnp.asarray(h, dtype)), nu_t)
+            fu, fv = fu + eddy(s.u)[:, 0], fv + eddy(s.v)[:, 0]
+        us = s.u + dt * fu
+        vs = s.v + dt * (fv - params.gravity)
         # walls: v* = 0 (the paper) or the body-force predictor v_w - g dt (Config.wall_vstar)
         wall_vs = 0.0 if config.wall_vstar == "zero" else -dt * params.gravity
         us, vs = jnp.where(fluid, us, 0.0), jnp.where(fluid, vs, wall_vs)

@@ -460,22 +460,26 @@ def test_extrapolated_start_saves_ppe_iterations_on_a_still_tank_and_keeps_its_p
         scenes.hydrostatic(d0=2.5, ppe_guess="linear")
 
 
-def test_bed_roughness_brakes_the_flow_over_the_bed():
+def test_bed_roughness_and_eddy_viscosity_brake_the_flow():
     """Config.bed_roughness wires the bed shear into the step (jaxsph.friction; its formulas:
     tests/test_stabilization.py): a sloshing tank loses more kinetic energy with the log law, and
     the first fluid layer most. The "manning" law reaches the step too: its first layer ends slower
     than without friction, and the run is not the log law's. (Its c_f here, 0.0056 on the 10 cm
     depth against the log law's 0.0145, moves the total energy by less than 80 steps' other
-    responses do: +3.6 of 18,407, so only the first layer is asserted.)"""
+    responses do: +3.6 of 18,407, so only the first layer is asserted.) Config.eddy_viscosity
+    (jaxsph.turbulence; its formulas: tests/test_turbulence.py) takes energy out of the whole tank."""
     kinetic = {}
-    for ks, law in ((0.0, "log_layer"), (0.5, "log_layer"), (0.5, "manning")):
-        sc = scenes.sloshing(d0=1.0, amplitude=1.5, bed_roughness=ks, bed_friction_law=law)
+    for name, extra in (("plain", {}), ("log", dict(bed_roughness=0.5)),
+                        ("manning", dict(bed_roughness=0.5, bed_friction_law="manning")),
+                        ("eddy", dict(eddy_viscosity=0.5))):
+        sc = scenes.sloshing(d0=1.0, amplitude=1.5, **extra)
         s, info = run_steps(sc, n=80, chunk=80)
         assert int(s.status) == 0
         f = np.asarray(s.kind) == 0
         bottom = f & (np.asarray(s.zeta) < 1.0)
         e = np.asarray(s.u) ** 2 + np.asarray(s.v) ** 2
-        kinetic[ks, law] = (e[f].sum(), np.abs(np.asarray(s.u))[bottom].mean())
-    plain, log, manning = kinetic[0.0, "log_layer"], kinetic[0.5, "log_layer"], kinetic[0.5, "manning"]
+        kinetic[name] = (e[f].sum(), np.abs(np.asarray(s.u))[bottom].mean())
+    plain, log, manning, eddy = (kinetic[k] for k in ("plain", "log", "manning", "eddy"))
     assert log[0] < plain[0] and log[1] < 0.99 * plain[1]
     assert manning[1] < plain[1] and manning != log
+    assert eddy[0] < 0.99 * plain[0]
