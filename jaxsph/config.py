@@ -131,6 +131,11 @@ class Config:
     still tank's 7; a regular lattice's only rows with D_i >= 0 are its outermost layer). Off in
     the hydrostatic scenes: there every row it would reject is a Dirichlet surface row, and it was
     not found to help (benchmarks/README.md, "The sign of the diagonal").
+    max_pair_share: SPH(2) rows whose largest coefficient exceeds this times their sum (the row
+    couples its particle to the rest of the water by a net weight near zero or below), and rows
+    whose sum is <= 0, take the Espanol-Revenga stencil (``operators.sph2``, on the frame
+    Laplacian; inf, the default: no such check). 1.0, the dam breaks' value: the rest of the row
+    nets >= 0; below 1 it also rejects rows whose strongest neighbor carries more than that share.
     Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
     surface_offset: Dirichlet value rho0 g max(n_y, 0) delta instead of 0 (jaxsph.pressure);
     surface_depth: how delta is found, "half_spacing" (default: d0 / 2 on every flagged particle)
@@ -331,6 +336,7 @@ class Config:
     min_neighbors: int = 6
     max_cond: float = 1e6
     max_stencil_spread: float = float("inf")
+    max_pair_share: float = float("inf")
     free_surface_beta: float = 0.97
     free_surface_width: float = 0.05
     surface_offset: bool = True
@@ -466,6 +472,8 @@ class Config:
             _positive(name, getattr(self, name))
         if not (self.max_stencil_spread >= 1):  # a spread is never below its sum; inf turns the check off
             raise ValueError(f"Config.max_stencil_spread must be >= 1 (or inf: off), got {self.max_stencil_spread!r}")
+        if not (self.max_pair_share > 0):  # inf turns the check off
+            raise ValueError(f"Config.max_pair_share must be > 0 (or inf: off), got {self.max_pair_share!r}")
         names = [g[0] for g in self.gauges]
         if len(set(names)) != len(names) or not all(isinstance(n, str) and n for n in names):
             raise ValueError(f"Config.gauges needs unique non-empty names, got {names!r}")

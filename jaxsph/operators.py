@@ -348,7 +348,8 @@ class SPH2(NamedTuple):
     cond: jax.Array
 
 
-def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_COND, max_spread=np.inf) -> SPH2:
+def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_COND, max_spread=np.inf,
+         max_pair_share=np.inf) -> SPH2:
     """Builds the SPH(2) second-derivative and second-order gradient stencils (METHOD.md §2.3).
 
         q_ij = [x^2, y^2, xy],  g_i^c = sum_k V_k q_ik[c] grad~w_ik,  p_ij = q_ij - r_ij . g_i
@@ -366,6 +367,14 @@ def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_CO
     as on a regular lattice's outermost layer) is a wrong-signed row: unknown rows of that kind
     in a thin layer of water made the PPE return ~1 MPa (benchmarks/README.md, "The adaptive
     2nd-1st failures and the two guards", and "Failure rate").
+    With a finite max_pair_share, a row whose largest coefficient exceeds max_pair_share sum_j c_ij
+    is rejected too: such a row ties its particle to one neighbor and to the rest of the water by
+    a net weight near zero or negative. Two such rows on a close pair (0.65 d0 apart in a CADAM
+    splash at d0 = 0.02 m, shares 0.99 and 1.02, spreads only ~2) made a near-singular 2 x 2 block:
+    the PPE returned 2.2 MPa there and kicked a neighbor to 129 m/s (benchmarks/README.md, "A
+    splash's near-singular pair"). Rows whose sum is <= 0 are rejected by either guard. Both
+    measure the frame Laplacian xx + yy; the transformed PPE row (METHOD.md §3) adds the h' and h''
+    terms to it, small where the bed is gentle (CADAM's bump: |h'| <= 0.13).
     """
     q = (p.dx * p.dx, p.dy * p.dy, p.dx * p.dy)  # 3 x (N, K); every quantity by component (_row_sums)
     vg = (p.vol * c.gx, p.vol * c.gy)  # 2 x (N, K) = first-order coefficients
@@ -381,9 +390,13 @@ def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_CO
     raw = [2.0 * sum(minv[:, a, e, None] * t[e] for e in range(3)) for a in range(3)]  # [xx, yy, 2xy]
     grad2 = [vg[d] - 0.5 * sum(g[:, a, d, None] * raw[a] for a in range(3)) for d in range(2)]
     second = (raw[0], raw[1], 0.5 * raw[2])
-    if np.isfinite(max_spread):
-        lap = jnp.where(p.mask, second[0] + second[1], 0.0)
-        ok = ok & (jnp.sum(jnp.abs(lap), 1) <= max_spread * jnp.sum(lap, 1))  # also false where sum c <= 0
+    if np.isfinite(max_spread) or np.isfinite(max_pair_share):
+        lap = jnp.where(p.mask, second[0] + second[1], 0.0)  # the frame Laplacian's row (N, K)
+        total = jnp.sum(lap, 1)
+        if np.isfinite(max_spread):
+            ok = ok & (jnp.sum(jnp.abs(lap), 1) <= max_spread * total)  # also false where sum c <= 0
+        if np.isfinite(max_pair_share):
+            ok = ok & (total > 0) & (jnp.max(lap, 1, initial=0.0) <= max_pair_share * total)
     es = _espanol_revenga(p)
     okk = ok[:, None]
     return SPH2(Stencil(p.idx, jnp.stack([jnp.where(okk, second[a], es[a]) for a in range(3)], -1)),

@@ -307,7 +307,8 @@ def make_step(config: Config):
         corr = op.corrected_kernel_gradient(pr, **guard)
         grad1 = op.first_order_gradient_stencil(pr, corr)
         if config.scheme == "2nd-1st":
-            second = op.sph2(pr, corr, max_spread=config.max_stencil_spread, **guard).second
+            second = op.sph2(pr, corr, max_spread=config.max_stencil_spread, max_pair_share=config.max_pair_share,
+                             **guard).second
         else:
             second = op.espanol_revenga_stencil(pr)
         if config.transform:

@@ -166,6 +166,40 @@ def test_spread_guard_rejects_only_near_singular_or_wrong_signed_laplacian_rows(
     assert np.sum(~bad & (spread > 3)) >= 2  # rows spread wider than a lattice's, rightly signed, are kept
 
 
+def test_pair_share_guard_rejects_rows_tied_to_one_neighbor():
+    """max_pair_share: a row whose largest SPH(2) Laplacian coefficient exceeds max_pair_share times
+    the row's sum (its coupling to the rest of the water nets to <= 0 at share 1) takes
+    Espanol-Revenga's stencil; every other row is unchanged. A regular lattice's inner rows share
+    at most 0.19 and are kept; a sparse irregular cloud has such rows that the spread guard at 20
+    keeps."""
+    def build(x, y, **guard):
+        p = op.pairs(jnp.asarray(x), jnp.asarray(y), jnp.ones(x.size), acc.lattice_neighbors(x, y, 1.2).idx, 1.2)
+        return p, op.sph2(p, op.corrected_kernel_gradient(p), **guard)
+
+    def check(x, y):
+        p, free = build(x, y)
+        _, guarded = build(x, y, max_pair_share=1.0)
+        lap = np.asarray(jnp.where(p.mask, free.second.coef[..., 0] + free.second.coef[..., 1], 0.0))
+        total, largest, absolute = lap.sum(1), lap.max(1), np.abs(lap).sum(1)
+        bad = np.asarray(free.ok) & (largest > total)
+        np.testing.assert_array_equal(np.asarray(guarded.ok), np.asarray(free.ok) & ~bad)
+        es = np.asarray(op.espanol_revenga_stencil(p).coef)
+        np.testing.assert_allclose(np.asarray(guarded.second.coef)[bad], es[bad], rtol=1e-14, atol=0)
+        np.testing.assert_allclose(np.asarray(guarded.second.coef)[~bad], np.asarray(free.second.coef)[~bad],
+                                   rtol=1e-14, atol=0)
+        return total, largest, absolute, bad
+
+    x, y, _ = acc.jittered_lattice(24, 24, 1.0, 0.0, seed=0)
+    total, largest, _, bad = check(x, y)
+    edge = np.minimum.reduce([x - x.min(), x.max() - x, y - y.min(), y.max() - y]) < 0.5
+    np.testing.assert_array_equal(bad, edge)  # the outermost layer (sum < 0) only
+    assert np.all(largest[~edge] < 0.2 * total[~edge])
+    x, y, _ = acc.jittered_lattice(16, 16, 1.0, 0.45, seed=2)
+    keep = np.random.default_rng(2).random(x.size) > 0.4
+    total, largest, absolute, bad = check(x[keep], y[keep])
+    assert np.sum(bad & (total > 0) & (absolute <= 20 * total)) >= 5  # rightly signed, not spread: still tied
+
+
 def _matrix(stencil, n):
     """The dense (n, n) matrix of a one-component Stencil (NumPy)."""
     idx, coef = np.asarray(stencil.idx), np.asarray(stencil.coef)[..., 0]

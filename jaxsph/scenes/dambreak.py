@@ -21,7 +21,11 @@ LAYERS = 3
 # d0 = 1 cm), below the 51 of the CADAM row whose PPE solution spiked (d0 = 0.075 m, 15.15 s); the
 # guard also rejects every row with a positive diagonal (thin layers: spikes of ~1 MPa)
 STENCIL_SPREAD = 20.0
-GUARDS = dict(wall_guard=True, max_stencil_spread=STENCIL_SPREAD)  # the dam breaks' Config defaults
+# Config.max_pair_share of the dam breaks: a row tied to one neighbor (its coupling to the rest nets to
+# <= 0; the largest share of CADAM's 30,250 rows at d0 = 0.02 m, 7.52 s: 1.019, the 99.9th percentile 0.345,
+# a lattice's inner rows <= 0.19), whose close pair's PPE block spiked to 2.2 MPa there
+PAIR_SHARE = 1.0
+GUARDS = dict(wall_guard=True, max_stencil_spread=STENCIL_SPREAD, max_pair_share=PAIR_SHARE)  # the dam breaks' Config defaults
 
 _COMMON = (
     ("scheme", "2nd-1st", f"operator set of Table 1, one of {SCHEMES}"),
@@ -37,6 +41,7 @@ _COMMON = (
                        "thrown higher stops the run)"),
     ("wall_guard", GUARDS["wall_guard"], "mirror a fluid particle the step carried past a wall back (Config.wall_guard)"),
     ("max_stencil_spread", GUARDS["max_stencil_spread"], "SPH(2) rows with a non-negative diagonal or spread beyond this x their sum take Espanol-Revenga's (Config)"),
+    ("max_pair_share", GUARDS["max_pair_share"], "SPH(2) rows whose largest coefficient exceeds this x their sum take Espanol-Revenga's (Config)"),
 )
 
 SILL_PARAMETERS = (
