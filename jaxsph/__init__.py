@@ -23,7 +23,7 @@ from . import accuracy, bathymetry, coordinates, kernels, krylov, neighbors, ope
 from . import pressure, scenes, solver, stabilization, state  # noqa: E402
 from .cli import compilation_cache  # noqa: E402
 from .config import FAST_DAMBREAK, LONG_STEP, PRESETS, STILL_WATER, Config, Params  # noqa: E402
-from .driver import SimulationError, run  # noqa: E402
+from .driver import SimulationError, restore, run  # noqa: E402
 from .operators import second_derivatives  # noqa: E402
 from .solver import simulate_jit as simulate  # noqa: E402
 from .state import State  # noqa: E402

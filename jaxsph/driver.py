@@ -5,7 +5,9 @@
 the list with more capacity and redoes the chunk; any other error writes the last good state and
 raises ``SimulationError`` with the diagnosis; an interrupt (Ctrl-C, SIGTERM) or any other exception
 first writes the last completed chunk. Each chunk starts from a freshly rebuilt neighbor list of the
-same capacity, so a resumed run repeats an uninterrupted one exactly.
+same capacity, so a resumed run repeats an uninterrupted one exactly. ``restore(scene, out, step)``
+gives a file's state at a snapshot and ``advance`` steps it as ``run`` does: a stopped run taken
+apart, or a stretch replayed with other settings.
 """
 from __future__ import annotations
 
@@ -112,6 +114,17 @@ def _rebuilt(search, s, nbrs, bathymetry=None):
 _rebuild_jit = jax.jit(_rebuilt, static_argnums=0)
 
 
+def advance(config, params, s: st.State, nbrs, n: int, t_end: float | None = None):
+    """One chunk as ``run`` steps it: the neighbor list rebuilt at s (same capacity), then ``n``
+    steps of ``solver.simulate`` stopping at ``t_end`` [s] (None: all n); returns ((state, nbrs),
+    info), with the status bits in state.status. From ``restore``'s state, with the run's chunk, it
+    repeats the file's run exactly. What ``run`` does between chunks is left to the caller: on
+    ``state.NEIGHBOR_OVERFLOW`` run re-allocates the list (1.5x) and redoes the chunk, and after a
+    chunk it grows the multigrid levels the water outgrew (``solver.size_multigrid``, margin 1.5)."""
+    nbrs = _rebuild_jit(search_for(config), s, nbrs, params.bathymetry)
+    return simulate_jit(config, params, s, nbrs, n, None if t_end is None else jnp.asarray(t_end, s.t.dtype))
+
+
 def _state_from_snapshot(snap, like: st.State) -> st.State:
     """The State of a snapshot, in ``like``'s dtypes; time keeps its own (float64 in every scene:
     float32 time drifts past t_end)."""
@@ -123,6 +136,56 @@ def _state_from_snapshot(snap, like: st.State) -> st.State:
                     jnp.asarray(snap["free_surface"], bool), jnp.asarray(snap["kind"], jnp.int32),
                     jnp.asarray(snap["t"], like.t.dtype), jnp.asarray(snap["step"], jnp.int32),
                     jnp.asarray(0, jnp.int32))
+
+
+def _from_snapshot(config, snap, like: st.State):
+    """(config, state, capacity, cells) to continue a snapshot with: its State (``_state_from_snapshot``),
+    the neighbor slots and cell capacity it ran with (None where the file has none) and the config
+    with the kernel-support slots and multigrid capacities the run had grown to (a file without
+    them: sized anew, to rounding the same answer)."""
+    capacity = int(snap.get("neighbor_capacity", 0)) or None
+    cells = int(snap.get("cell_capacity", 0)) or None
+    if int(snap.get("support_slots", 0)) > config.support_slots:  # grown by the run before
+        config = dataclasses.replace(config, support_slots=int(snap["support_slots"]))
+    if "multigrid_capacity" in snap:  # the levels the run had sized and grown (size_multigrid grows from them)
+        config = dataclasses.replace(config, multigrid_capacity=tuple(int(c) for c in snap["multigrid_capacity"]))
+    return config, _state_from_snapshot(snap, like), capacity, cells
+
+
+def restore(scene, path, step: int | None = None, *, check: bool = True):
+    """(config, state, nbrs): a run's state at one snapshot of its file, ready to step.
+
+    For taking apart a stopped run (``SimulationError``: its last good state is the file's last
+    snapshot) or replaying a stretch with other settings. ``advance(config, scene.params, state,
+    nbrs, chunk, t_end)`` from it, with the run's chunk, repeats the run's next steps exactly, as
+    ``--resume`` does.
+
+    Args:
+      scene: the ``jaxsph.scenes.Scene`` the file ran (or one with other settings, ``check=False``).
+      path: the run's HDF5 file.
+      step: the snapshot's step (default: the last snapshot).
+      check: refuse a scene other than the file's (``check_resumable``); off to replay with other
+        settings, which is then no longer the file's run.
+    Returns:
+      config: ``scene.config`` with the file's kernel-support slots and multigrid capacities (sized
+        to the state where the file has none);
+      state: the ``State`` in ``scene.state``'s dtypes; nbrs: a neighbor list with the file's capacity.
+    Raises:
+      ValueError: no such snapshot, or (``check``) a file of another run.
+    """
+    name = None if step is None else f"{int(step):08d}"
+    names = io.snapshot_names(path)
+    if name is not None and name not in names:
+        have = [int(n) for n in names]
+        shown = ", ".join(map(str, have)) if len(have) <= 12 else \
+            f"{', '.join(map(str, have[:6]))}, ..., {', '.join(map(str, have[-6:]))} ({len(have)} snapshots)"
+        raise ValueError(f"restore: {path} has no snapshot at step {step}; it has steps {shown}")
+    snap = io.read_snapshot(path, name)
+    if check:
+        check_resumable(path, scene, snap)
+    config, s, capacity, cells = _from_snapshot(scene.config, snap, scene.state)
+    nbrs = _allocate(search_for(config), s, capacity, cells, scene.params.bathymetry)
+    return size_multigrid(config, s, nbrs), s, nbrs
 
 
 # what a resumed run may change: scene parameters (the end and the snapshot interval) and the Config
@@ -144,7 +207,7 @@ def check_resumable(path, scene, snap):
         return json.loads(json.dumps(io.strict_json(value), default=str))
 
     now = as_stored({"parameters": scene.parameters, "config": dataclasses.asdict(scene.config)})
-    diff = {}
+    diff, newer = {}, []
     # a Config field the file lacks is newer than the file: its default is the behaviour the file ran with
     defaults = as_stored({f.name: f.default for f in dataclasses.fields(scene.config)
                           if f.default is not dataclasses.MISSING})
@@ -156,13 +219,16 @@ def check_resumable(path, scene, snap):
             if k not in free and k not in diff and a[k] != b[k]:
                 where = "in the file" if k in stored[part] else "by default in the file's version"
                 diff[k] = f"{k} = {a[k]!r} {where}, {b[k]!r} now"
+                if k not in stored[part]:
+                    newer.append(f"{k}={a[k]}")
     n_file, n_now = int(np.size(snap["xi"])), int(np.size(scene.state.xi))
     if n_file != n_now:
         diff["particles"] = f"{n_file} particles in the file, {n_now} now"
     if diff:
         raise ValueError(f"resume: {path} was run with other settings: {'; '.join(diff.values())}. Resume with "
                          f"the file's settings (`jaxsph info {path}` lists them; `jaxsph run --resume` takes them "
-                         f"from the file) or write a new file")
+                         f"from the file" + (f"; the option(s) newer than the file as it ran them: "
+                                             f"{' '.join(newer)}" if newer else "") + ") or write a new file")
 
 
 def _terminate(code: int):
@@ -253,18 +319,15 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
             raise ValueError(f"resume needs an existing output file, got {out!r}")
         snap = io.read_snapshot(path)  # ValueError if it holds none
         check_resumable(path, scene, snap)
-        s = _state_from_snapshot(snap, s)
-        capacity = int(snap.get("neighbor_capacity", 0)) or None
-        cells = int(snap.get("cell_capacity", 0)) or None
-        if int(snap.get("support_slots", 0)) > config.support_slots:  # grown by the run before
-            config = dataclasses.replace(config, support_slots=int(snap["support_slots"]))
+        config, s, capacity, cells = _from_snapshot(config, snap, s)
         io.truncate_diagnostics(path, int(snap["step"]))
         io.set_attr(path, "stopped", None)  # a resumed run is no longer a stopped one
     nbrs = _allocate(search, s, capacity, cells, params.bathymetry)
     if path is not None and not resume:
         io.create(path, scene.name, {"parameters": scene.parameters, "config": dataclasses.asdict(config)},
                   scene.units, __version__, gauges=config.gauges)
-        io.append(path, s, params.bathymetry, {}, nbrs.max_occupancy, nbrs.cell_list_capacity, config.support_slots)
+        io.append(path, s, params.bathymetry, {}, nbrs.max_occupancy, nbrs.cell_list_capacity, config.support_slots,
+                  config.multigrid_capacity)
     config = size_multigrid(config, s, nbrs)  # the multigrid levels at 1.25x the cells in use
     next_out = (math.floor(float(s.t) / every + 1e-9) + 1) * every
     fields = io.DIAGNOSTICS + (("gauges",) if config.gauges else ())
@@ -272,11 +335,10 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
     wall0, t_start = time.perf_counter(), float(s.t)
     reallocations = calls = 0
     # on any exception but a diagnosed stop, the last completed chunk's state is written first
-    with _keeping_last_good(lambda e: _interrupted(path, s, params, pending, nbrs, config.support_slots, e)):
+    with _keeping_last_good(lambda e: _interrupted(path, s, params, pending, nbrs, config, e)):
         while float(s.t) < t_end - 1e-12:
             t_chunk = time.perf_counter()
-            nbrs = _rebuild_jit(search, s, nbrs, params.bathymetry)
-            (s1, nb1), info = simulate_jit(config, params, s, nbrs, chunk, jnp.asarray(t_end, s.t.dtype))
+            (s1, nb1), info = advance(config, params, s, nbrs, chunk, t_end)
             status = int(s1.status)
             calls += 1
             if timings is not None:
@@ -284,7 +346,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
             if status & st.NEIGHBOR_OVERFLOW:  # dropped pairs may have caused the other bits too
                 reallocations += 1
                 if reallocations > max_reallocations:
-                    _fail(path, s, params, pending, nbrs, status, support_slots=config.support_slots)
+                    _fail(path, s, params, pending, nbrs, status, config)
                 nbrs, what = _grown(search, s, nbrs, int(nb1.error.code), params.bathymetry)
                 if what == ["support"]:
                     config = _support_grown(config, nbrs)
@@ -304,8 +366,8 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
                 pending[k].append(np.arange(int(s.step) + 1, int(s.step) + chunk + 1)[act] if k == "step"
                                   else info[k][act])
             if status:
-                _fail(path, s, params, pending, nbrs, status, failed=s1,
-                      blame=_culprits(config, search, params, s1, status), support_slots=config.support_slots)
+                _fail(path, s, params, pending, nbrs, status, config, failed=s1,
+                      blame=_culprits(config, search, params, s1, status))
             s, nbrs = s1, nb1
             grown = size_multigrid(config, s, nbrs, margin=1.5)  # the water spread past a level's cells
             if grown is not config:
@@ -319,7 +381,8 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
             if float(s.t) >= next_out - 1e-9 or done:
                 if path is not None:
                     io.append(path, s, params.bathymetry, {k: np.concatenate(v) for k, v in pending.items()},
-                              nbrs.max_occupancy, nbrs.cell_list_capacity, config.support_slots)
+                              nbrs.max_occupancy, nbrs.cell_list_capacity, config.support_slots,
+                              config.multigrid_capacity)
                 pending = {k: [] for k in fields}
                 while next_out <= float(s.t) + 1e-9:
                     next_out += every
@@ -359,7 +422,7 @@ def _culprits(config, search, params, state, status, limit=3) -> str:
     return f"; {idx.size} particle(s) concerned: " + ", ".join(each) + (", ..." if idx.size > limit else "")
 
 
-def _write_last_good(path, s, params, pending, nbrs, support_slots):
+def _write_last_good(path, s, params, pending, nbrs, config):
     """Appends the diagnostics up to state s (pending rows the file has already, or of steps after
     s, dropped) and s as a snapshot, unless the file's last snapshot is s already."""
     good = int(s.step)
@@ -371,10 +434,10 @@ def _write_last_good(path, s, params, pending, nbrs, support_slots):
     names = io.snapshot_names(path)
     last = io.read_snapshot(path, names[-1]) if names else None
     io.append(path, s if last is None or int(last["step"]) != good else None, params.bathymetry,
-              diag, nbrs.max_occupancy, nbrs.cell_list_capacity, support_slots)
+              diag, nbrs.max_occupancy, nbrs.cell_list_capacity, config.support_slots, config.multigrid_capacity)
 
 
-def _interrupted(path, s, params, pending, nbrs, support_slots, error):
+def _interrupted(path, s, params, pending, nbrs, config, error):
     """After an exception that is not a diagnosed stop: writes the last good state s and marks the
     file ``stopped`` with what interrupted it (a failure to write is reported, not raised: the
     caller re-raises the first error)."""
@@ -382,7 +445,7 @@ def _interrupted(path, s, params, pending, nbrs, support_slots, error):
         return
     what = f"{type(error).__name__}" + (f": {error}" if str(error) else "")
     try:
-        _write_last_good(path, s, params, pending, nbrs, support_slots)
+        _write_last_good(path, s, params, pending, nbrs, config)
         io.set_attr(path, "stopped", f"interrupted at t = {float(s.t):.6g} s (step {int(s.step)}, the last snapshot) "
                                      f"by {what}; --resume continues it")
         print(f"jaxsph: interrupted by {what}; the state at t = {float(s.t):.6g} s (step {int(s.step)}) is the "
@@ -392,11 +455,11 @@ def _interrupted(path, s, params, pending, nbrs, support_slots, error):
               file=sys.stderr, flush=True)
 
 
-def _fail(path, s, params, pending, nbrs, status, failed=None, blame="", support_slots=0):
+def _fail(path, s, params, pending, nbrs, status, config, failed=None, blame=""):
     """Writes the last good state and the diagnostics up to it, then raises SimulationError."""
     good = int(s.step)
     if path is not None:
-        _write_last_good(path, s, params, pending, nbrs, support_slots)
+        _write_last_good(path, s, params, pending, nbrs, config)
     where = ""
     if failed is not None:
         where = f" between t = {float(s.t):.6g} s (step {good}, last good state) and t = {float(failed.t):.6g} s"

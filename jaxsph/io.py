@@ -117,10 +117,12 @@ def _extend(ds, new):
 
 
 def append(path, state: State | None, bathymetry, diagnostics: dict[str, np.ndarray],
-           neighbor_capacity: int | None = None, cell_capacity: int | None = None, support_slots: int = 0):
+           neighbor_capacity: int | None = None, cell_capacity: int | None = None, support_slots: int = 0,
+           multigrid_capacity: tuple[int, ...] = ()):
     """Appends diagnostics rows and (optionally) one snapshot, atomically. ``diagnostics`` may
     hold ``gauges``: per-step depths (steps, G) in the order of the file's gauges;
-    ``support_slots``: the run's ``Config.support_slots`` where the driver grew it (0: not kept)."""
+    ``support_slots``: the run's ``Config.support_slots`` where the driver grew it (0: not kept);
+    ``multigrid_capacity``: the run's ``Config.multigrid_capacity`` (empty: not kept)."""
     path = Path(path)
 
     def write(f):
@@ -149,6 +151,8 @@ def append(path, state: State | None, bathymetry, diagnostics: dict[str, np.ndar
                 grp.attrs["cell_capacity"] = int(cell_capacity)
             if support_slots:
                 grp.attrs["support_slots"] = int(support_slots)
+            if multigrid_capacity:
+                grp.attrs["multigrid_capacity"] = np.asarray(multigrid_capacity, np.int64)
             for k, v in dict(x=x, y=y, u=s["u"], v=s["v"], p=s["p"], rho=s["rho"], rho_target=s["rho_target"],
                              p_rate=s["p_rate"], kind=s["kind"], free_surface=s["free_surface"], xi=s["xi"], zeta=s["zeta"]).items():
                 grp.create_dataset(k, data=v)
@@ -183,7 +187,8 @@ def snapshot_times(path) -> tuple[list[str], np.ndarray]:
 
 def read_snapshot(path, name: str | None = None) -> dict:
     """A snapshot as a dict of arrays plus its attributes ``t``, ``step``, ``status``,
-    ``neighbor_capacity``, ``cell_capacity``, ``support_slots`` (the last snapshot when name is None)."""
+    ``neighbor_capacity``, ``cell_capacity``, ``support_slots``, ``multigrid_capacity`` (the last snapshot
+    when name is None)."""
     with h5py.File(path, "r") as f:
         snaps = f["snapshots"]
         if not len(snaps):

@@ -77,6 +77,29 @@ def test_kill_and_resume_matches_uninterrupted(uninterrupted, tmp_path):
     np.testing.assert_array_equal(io.read_diagnostics(out)["step"], np.arange(1, 201))
 
 
+def test_restore_a_snapshot_and_advance_it_as_the_run_did(uninterrupted):
+    """jaxsph.restore: the state at step 160 of the file, advanced by two chunks as the driver steps
+    them, is the file's last snapshot exactly; a step without a snapshot and a file of other
+    settings are refused, the latter kept with check=False (a replay with other settings)."""
+    path, _ = uninterrupted
+    scene = scenes.hydrostatic(**ARGS)
+    config, s, nbrs = jaxsph.restore(scene, path, 160)
+    assert int(s.step) == 160 and float(s.t) == pytest.approx(0.08)
+    for _ in range(2):
+        (s, nbrs), _ = driver.advance(config, scene.params, s, nbrs, CHUNK, T_END)
+    end = io.read_snapshot(path)
+    assert int(s.step) == end["step"] == 200 and int(s.status) == 0
+    assert float(s.t) == end["t"]
+    for k in ("xi", "zeta", "u", "v", "p", "rho", "rho_target", "p_rate", "free_surface"):
+        np.testing.assert_array_equal(np.asarray(getattr(s, k)), end[k])
+    with pytest.raises(ValueError, match="no snapshot at step 170; it has steps 0, 40, 80, 120, 160, 200$"):
+        jaxsph.restore(scene, path, 170)
+    other = scenes.hydrostatic(**(ARGS | dict(rsin=4.0)))
+    with pytest.raises(ValueError, match="was run with other settings: rsin = 6.0 in the file, 4.0 now"):
+        jaxsph.restore(other, path)
+    assert int(jaxsph.restore(other, path, check=False)[1].step) == 200
+
+
 @pytest.mark.parametrize("how", ["sigterm", "keyboard"])
 def test_an_interrupt_writes_the_last_chunk_and_resume_ends_as_uninterrupted(how, uninterrupted, tmp_path, monkeypatch):
     """A SIGTERM (raised as SystemExit(143) while a run is in progress) or a KeyboardInterrupt in
@@ -174,8 +197,9 @@ def test_resume_compares_a_field_newer_than_the_file_with_its_default(uninterrup
         f.attrs["config"] = json.dumps(stored)
     snap = io.read_snapshot(old)
     driver.check_resumable(old, scenes.hydrostatic(**ARGS), snap)
-    with pytest.raises(ValueError, match=r"force_number = 0.25 by default in the file's version, 0.1 now"):
+    with pytest.raises(ValueError, match=r"force_number = 0.25 by default in the file's version, 0.1 now") as err:
         driver.check_resumable(old, scenes.hydrostatic(force_number=0.1, **ARGS), snap)
+    assert "the option(s) newer than the file as it ran them: force_number=0.25)" in str(err.value)
 
 
 def test_cli_resume_takes_the_files_parameters_and_refuses_to_overwrite(uninterrupted, tmp_path, capsys):
@@ -334,11 +358,12 @@ def test_support_slots_change_nothing_and_grow_after_an_overflow(tmp_path):
         scenes.hydrostatic(support_slots=0.75, **ARGS)
 
 
-def test_multigrid_levels_sized_to_the_water_and_grown_when_it_spreads(monkeypatch):
+def test_multigrid_levels_sized_to_the_water_and_grown_when_it_spreads(monkeypatch, tmp_path):
     """jaxsph.run sizes the multigrid levels at 1.25x the cells the water occupies
     (solver.size_multigrid) and gives the run of the static bound (the padding rows are zeros);
     when a chunk ends with more occupied cells than a level holds, the level grows (an event;
-    the chunk is kept) and the run goes on with the same answer."""
+    the chunk is kept) and the run goes on with the same answer. The snapshots keep the grown
+    levels, and a restore (or resume) continues with them, not with levels sized anew."""
     from jaxsph import multigrid as mg
     from jaxsph import solver
 
@@ -354,9 +379,13 @@ def test_multigrid_levels_sized_to_the_water_and_grown_when_it_spreads(monkeypat
     real = mg.occupancy
     spread = iter([0, 100])  # the start, then the first chunk's end: 100 more level-1 cells
     monkeypatch.setattr(mg, "occupancy", lambda *a: (lambda o, k: (o[0] + k,) + o[1:])(real(*a), next(spread, 0)))
-    grown = jaxsph.run(scene, t, None, chunk=CHUNK, progress=False, events=events)
+    out = tmp_path / "mg.h5"
+    grown = jaxsph.run(scene, t, out, chunk=CHUNK, progress=False, events=events)
     (event,) = events
     assert event["overflow"] == ["multigrid"] and event["step"] == CHUNK and event["multigrid"][0] > sized[0]
+    assert "multigrid_capacity" not in io.read_snapshot(out, f"{0:08d}")  # sized after the first write
+    assert list(io.read_snapshot(out)["multigrid_capacity"]) == event["multigrid"]  # step 2 CHUNK, the end
+    assert list(jaxsph.restore(scene, out)[0].multigrid_capacity) == event["multigrid"]
     for name in ("xi", "zeta", "u", "v", "p"):
         a, b = np.asarray(getattr(grown, name)), np.asarray(getattr(fixed, name))
         assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(b)), (name, np.max(np.abs(a - b)))
