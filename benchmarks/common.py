@@ -61,10 +61,15 @@ def timeit(fn, *args, repeats=5):
 
 def compile_estimate(timings) -> float | None:
     """Compile time [s] from a run's chunk wall times (``jaxsph.run(..., timings=[])``): the first
-    call minus the median of the rest."""
+    call minus the median of the rest; None where that is not measurable: a single call, or a
+    negative estimate (the chunks' own times moved by more than the compile took: a run whose
+    neighbors on the machine came or went gave -31 s)."""
     import statistics
 
-    return float(timings[0] - statistics.median(timings[1:])) if len(timings) > 1 else None
+    if len(timings) < 2:
+        return None
+    estimate = float(timings[0] - statistics.median(timings[1:]))
+    return estimate if estimate >= 0 else None
 
 
 def write(name: str, payload: dict, out_dir: Path = RESULTS) -> Path:
@@ -112,8 +117,9 @@ def operator_setup(config):
         pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h, slots=solver.pair_slots(config, nb), **kernel)
         c = op.corrected_kernel_gradient(pr)
         g1 = op.first_order_gradient_stencil(pr, c)
-        sec = (op.sph2(pr, c, max_spread=config.max_stencil_spread).second if config.scheme == "2nd-1st"
-               else op.espanol_revenga_stencil(pr))
+        guards = dict(max_spread=config.max_stencil_spread, max_pair_share=config.max_pair_share,
+                      min_neighbors=config.min_neighbors, max_cond=config.max_cond)  # the step's own
+        sec = (op.sph2(pr, c, **guards).second if config.scheme == "2nd-1st" else op.espanol_revenga_stencil(pr))
         return co.laplacian_stencil(sec, g1, b.dh(s.xi), b.d2h(s.xi)).coef, g1.coef
 
     return setup
@@ -205,7 +211,7 @@ def step_split(scene, steps: int) -> dict:
     t_rebuild = best(_rebuild_jit, search, s, nb, params.bathymetry)
     it = np.asarray(info["ppe_iterations"])
     return dict(particles=n, ms_per_step=1e3 * wall, us_per_particle_step=1e6 * wall / n, steps_per_s=1 / wall,
-                compile_s=first - wall * steps, ppe_iterations_mean=float(it.mean()),
+                compile_s=compile_estimate([first, wall * steps]), ppe_iterations_mean=float(it.mean()),
                 reproject_iterations_mean=float(np.asarray(info["reproject_iterations"]).mean()),
                 dt_mean=float(np.asarray(info["dt"]).mean()),
                 ppe_initial_residual_median=float(np.median(np.asarray(info["ppe_initial_residual"]))),

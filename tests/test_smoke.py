@@ -207,6 +207,16 @@ def test_an_interrupted_benchmark_run_keeps_its_sidecar(tmp_path, monkeypatch):
     assert side["diagnosis"].startswith("interrupted") and side["wall_s"] >= 0
 
 
+def test_compile_estimate_is_none_where_not_measurable():
+    """benchmarks' compile time: the first chunk call minus the median of the rest; None for a
+    single call, and None (not a negative time) where the chunks' times moved by more than that."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from common import compile_estimate
+
+    assert compile_estimate([10.0, 2.0, 3.0, 2.5]) == 7.5
+    assert compile_estimate([5.0]) is None and compile_estimate([1.0, 30.0, 35.0]) is None
+
+
 def test_shallow_water_reference_is_well_balanced_and_arrives_with_ritter(tmp_path):
     """benchmarks/shallow_water.py (the depth-averaged reference for CADAM): the pool at rest on
     the bump's lee slope stays at rest until the bore comes (a wrong bed-slope balance moves it
