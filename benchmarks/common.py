@@ -101,8 +101,8 @@ def sloshing_over_sill(d0, bed, gauge_x=(30.0, 36.0), amplitude=1.5, **config):
 
 def operator_setup(config):
     """(state, nbrs, params) -> the step's operator set-up for ``config`` (pairs compacted to the
-    support slots, corrected gradient, second-derivative and transformed Laplacian stencils):
-    the piece ``step_split`` times."""
+    support slots, then ``solver.operator_set``: corrected gradient, first-order gradient and
+    Laplacian stencils, with the step's guards): the piece ``step_split`` times."""
     import jax.numpy as jnp
 
     from jaxsph import coordinates as co
@@ -115,12 +115,8 @@ def operator_setup(config):
         physical = config.physical_kernel  # the kernel round in (x, y)
         kernel = dict(y_kernel=co.to_physical(s.xi, s.zeta, b)[1], hp=b.dh(s.xi)) if physical else {}
         pr = op.pairs(s.xi, s.zeta, vol, nb.idx, config.h, slots=solver.pair_slots(config, nb), **kernel)
-        c = op.corrected_kernel_gradient(pr)
-        g1 = op.first_order_gradient_stencil(pr, c)
-        guards = dict(max_spread=config.max_stencil_spread, max_pair_share=config.max_pair_share,
-                      min_neighbors=config.min_neighbors, max_cond=config.max_cond)  # the step's own
-        sec = (op.sph2(pr, c, **guards).second if config.scheme == "2nd-1st" else op.espanol_revenga_stencil(pr))
-        return co.laplacian_stencil(sec, g1, b.dh(s.xi), b.d2h(s.xi)).coef, g1.coef
+        _, g1, lap = solver.operator_set(config, pr, b.dh(s.xi), b.d2h(s.xi) if config.transform else None)
+        return lap.coef, g1.coef
 
     return setup
 

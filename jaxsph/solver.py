@@ -270,13 +270,30 @@ def viscous_stencil(config: Config, lap: op.Stencil, pr: op.Pairs, y, h) -> op.S
     return op.Stencil(lap.idx, jnp.where(unsigned[:, None, None], diss.coef, lap.coef))
 
 
+def operator_set(config: Config, pr: op.Pairs, hp, hpp=None):
+    """The step's operators on the pairs pr (stage 2, with the Config's guards): the corrected kernel
+    gradient (eq. 21), the first-order gradient stencil (N, K, 2) and the Laplacian stencil (N, K, 1),
+    SPH(2)'s (eq. 24) or Espanol-Revenga's (eq. 23) second derivatives, transformed by hp = h'(xi),
+    hpp = h''(xi) (eq. 17; hpp None: the transform is compiled out, xx + yy). Returns (corr, grad1, lap)."""
+    guard = dict(min_neighbors=config.min_neighbors, max_cond=config.max_cond)
+    corr = op.corrected_kernel_gradient(pr, **guard)
+    grad1 = op.first_order_gradient_stencil(pr, corr)
+    if config.scheme == "2nd-1st":
+        second = op.sph2(pr, corr, max_spread=config.max_stencil_spread, max_pair_share=config.max_pair_share,
+                         **guard).second
+    else:
+        second = op.espanol_revenga_stencil(pr)
+    if hpp is not None:
+        return corr, grad1, co.laplacian_stencil(second, grad1, hp, hpp)
+    return corr, grad1, op.Stencil(pr.idx, second.coef[..., :1] + second.coef[..., 1:2])
+
+
 def make_step(config: Config):
     """Returns step((state, nbrs), params) -> ((state, nbrs), info), pure and jittable."""
     search = search_for(config)
     d0, h = config.d0, config.h
     vol0 = d0 * d0
     lattice_ratio = reference_density(config)  # rho0_ref / rho0
-    guard = dict(min_neighbors=config.min_neighbors, max_cond=config.max_cond)
     solve_ppe = ppe_solver(config)
 
     def step(carry, params: Params, capture: bool = False):
@@ -304,17 +321,7 @@ def make_step(config: Config):
         physical_kernel = config.physical_kernel  # round in (x, y), not (xi, zeta)
         pr = op.pairs(s.xi, s.zeta, vol, nbrs.idx, jnp.asarray(h, dtype), slots=pair_slots(config, nbrs),
                       y_kernel=y_phys if physical_kernel else None, hp=hp if physical_kernel else None)
-        corr = op.corrected_kernel_gradient(pr, **guard)
-        grad1 = op.first_order_gradient_stencil(pr, corr)
-        if config.scheme == "2nd-1st":
-            second = op.sph2(pr, corr, max_spread=config.max_stencil_spread, max_pair_share=config.max_pair_share,
-                             **guard).second
-        else:
-            second = op.espanol_revenga_stencil(pr)
-        if config.transform:
-            lap = co.laplacian_stencil(second, grad1, hp, hpp)
-        else:
-            lap = op.Stencil(pr.idx, second.coef[..., :1] + second.coef[..., 1:2])
+        corr, grad1, lap = operator_set(config, pr, hp, hpp if config.transform else None)
 
         nu_t = None  # the eddy viscosity (N,) of the step's start (Config.eddy_viscosity, jaxsph.turbulence)
         if config.eddy_viscosity > 0:
