@@ -291,7 +291,9 @@ class Config:
     eddy_viscosity: the Smagorinsky constant C_s of a sub-particle-scale eddy viscosity
     nu_t = (C_s d0)^2 |S| added to the predictor's viscous term as div(nu_t grad v)
     (``jaxsph.turbulence``; 0, the default: laminar nu only, compiled out; 0.12 is SPH's SPS value,
-    ``turbulence.SMAGORINSKY``). The adaptive step then also keeps dt <= 0.125 d0^2 / max nu_t.
+    ``turbulence.SMAGORINSKY``). The adaptive step then keeps dt <= 0.125 d0^2 / (nu + max nu_t);
+    a fixed step (adaptive_dt off) must keep that limit itself: nothing checks it. The step's info
+    gives max nu_t as ``eddy_viscosity_max``.
     wall_guard: a fluid particle the step carries past a wall plane is mirrored back and loses
     its velocity into the wall (``stabilization.wall_guard``; counted per step in the diagnostics'
     ``wall_guarded``) instead of stopping the run with WALL_PENETRATION. Off by default (a still

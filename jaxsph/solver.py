@@ -236,12 +236,12 @@ def adaptive_dt(config: Config, params: Params, speed, metric=1.0, nu_eddy=None)
     the viscous limit 0.125 d0^2 / (nu metric) and the force limit force_number sqrt(h / g); speed: the
     fastest fluid particle's speed (a scalar, the scene's length unit per s); metric: how much stiffer
     the viscous Laplacian is than a flat bed's (``viscous_metric``); nu_eddy: the largest eddy
-    viscosity (``Config.eddy_viscosity``), whose dissipative term adds the limit 0.125 d0^2 / nu_eddy."""
+    viscosity (``Config.eddy_viscosity``), which the predictor applies with nu: the viscous limit is then
+    0.125 d0^2 / (nu metric + nu_eddy)."""
     d0, h = config.d0, config.h
     dt = jnp.minimum(params.dt, config.courant * d0 / jnp.maximum(speed, 1e-30))
-    dt = jnp.minimum(dt, 0.125 * d0 * d0 / jnp.maximum(params.nu * metric, 1e-30))
-    if nu_eddy is not None:
-        dt = jnp.minimum(dt, 0.125 * d0 * d0 / jnp.maximum(nu_eddy, 1e-30))
+    nu = params.nu * metric if nu_eddy is None else params.nu * metric + nu_eddy  # both in one explicit term
+    dt = jnp.minimum(dt, 0.125 * d0 * d0 / jnp.maximum(nu, 1e-30))
     return jnp.minimum(dt, config.force_number * jnp.sqrt(h / jnp.maximum(params.gravity, 1e-30)))
 
 
@@ -354,10 +354,12 @@ def make_step(config: Config):
 
         # predictor (eq. 8 transformed, eq. 19); walls are no-slip, v = 0
         lap_nu = viscous_stencil(config, lap, pr, y_phys, jnp.asarray(h, dtype))
-        fu, fv = params.nu * lap_nu(s.u)[:, 0], params.nu * lap_nu(s.v)[:, 0]
-        if nu_t is not None:  # + div(nu_t grad v), Morris's form on the dissipative Laplacian
+        if nu_t is not None:  # nu lap + div(nu_t grad), the latter Morris's form on the dissipative Laplacian
             eddy = turbulence.eddy_stencil(op.dissipative_laplacian_stencil(pr, y_phys, jnp.asarray(h, dtype)), nu_t)
-            fu, fv = fu + eddy(s.u)[:, 0], fv + eddy(s.v)[:, 0]
+            lap_nu = op.Stencil(pr.idx, params.nu * lap_nu.coef + eddy.coef)
+            fu, fv = lap_nu(s.u)[:, 0], lap_nu(s.v)[:, 0]
+        else:
+            fu, fv = params.nu * lap_nu(s.u)[:, 0], params.nu * lap_nu(s.v)[:, 0]
         us = s.u + dt * fu
         vs = s.v + dt * (fv - params.gravity)
         # walls: v* = 0 (the paper) or the body-force predictor v_w - g dt (Config.wall_vstar)
@@ -497,6 +499,8 @@ def make_step(config: Config):
                     status=status)
         if config.gauges:  # water depth above the bed at each gauge, (G,)
             info["gauges"] = gauges.depth(new, [x for _, x in config.gauges], d0, config.gauge_h * d0)
+        if nu_t is not None:  # the largest eddy viscosity of the step's start [length^2/s]
+            info["eddy_viscosity_max"] = jnp.max(nu_t)
         if capture:
             info["ppe"] = ppe
         return (new, nbrs), info

@@ -38,6 +38,7 @@ def smagorinsky_viscosity(grad_u, grad_v, length, fluid):
 def eddy_stencil(dissipative: op.Stencil, nu_t) -> op.Stencil:
     """div(nu_t grad phi) (N, K, 1): the dissipative Laplacian's pair coefficients times
     (nu_t,i + nu_t,j) / 2; nu_t (N,). Every coefficient stays >= 0, so an explicit step with it
-    never amplifies while dt <= 0.125 d0^2 / max nu_t (``solver.adaptive_dt``)."""
+    alone never amplifies while dt <= 0.125 d0^2 / max nu_t; beside nu's term the adaptive step
+    keeps dt <= 0.125 d0^2 / (nu + max nu_t) (``solver.adaptive_dt``)."""
     pair = 0.5 * (nu_t[:, None] + nu_t[dissipative.idx])
     return op.Stencil(dissipative.idx, dissipative.coef * pair[..., None])

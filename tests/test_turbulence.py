@@ -50,12 +50,30 @@ def test_eddy_stencil_is_div_nu_grad_for_a_varying_viscosity():
 
 
 def test_eddy_viscosity_limits_the_adaptive_step_and_is_checked():
-    """The adaptive step keeps dt <= 0.125 d0^2 / max nu_t; a negative C_s is refused by name."""
+    """The adaptive step keeps dt <= 0.125 d0^2 / (nu + max nu_t), nu and nu_t in one explicit term;
+    a negative C_s is refused by name."""
     config = Config(d0=0.5, box_lower=(0.0, 0.0), box_upper=(8.0, 8.0), walls=(0.0, 8.0, 0.0),
                     adaptive_dt=True, eddy_viscosity=0.12)
     prm = hydrostatic(d0=2.5).params
     free = float(solver.adaptive_dt(config, prm, jnp.asarray(0.0)))
-    limited = float(solver.adaptive_dt(config, prm, jnp.asarray(0.0), nu_eddy=jnp.asarray(1.0)))
-    assert limited == pytest.approx(min(free, 0.125 * 0.25 / 1.0))
+    limited = float(solver.adaptive_dt(config, prm, jnp.asarray(0.0), nu_eddy=jnp.asarray(1000.0)))
+    assert limited == pytest.approx(0.125 * 0.25 / (prm.nu + 1000.0), rel=1e-12) and limited < 0.1 * free
     with pytest.raises(ValueError, match=r"Config.eddy_viscosity must be >= 0 .*got -0.1"):
         Config(d0=0.5, box_lower=(0.0, 0.0), box_upper=(8.0, 8.0), walls=(0.0, 8.0, 0.0), eddy_viscosity=-0.1)
+
+
+def test_the_step_limits_its_adaptive_dt_by_the_eddy_viscosity_it_applies():
+    """In the step: a flat tank in a shear u = 40 zeta [1/s] with C_s = 2 (nu_t ~ (C_s d0)^2 40 = 1000
+    cm^2/s) takes the step 0.125 d0^2 / (nu + max nu_t) (max nu_t the step's info
+    ``eddy_viscosity_max``), far below the Courant and force limits; the shear's nu_t is the
+    formula's wherever the corrected gradient sees the shear exactly."""
+    sc = hydrostatic(d0=2.5, rsin=0.0, adaptive_dt=True, eddy_viscosity=2.0)
+    fluid = np.asarray(sc.state.kind) == 0
+    s = sc.state._replace(u=jnp.where(jnp.asarray(fluid), 40.0 * sc.state.zeta, 0.0))
+    nbrs = solver.search_for(sc.config).allocate(s.xi, s.zeta, sc.params.bathymetry)
+    _, info = solver.simulate_jit(sc.config, sc.params, s, nbrs, 1)
+    dt, nu_max = float(info["dt"][0]), float(info["eddy_viscosity_max"][0])
+    assert nu_max >= (2.0 * 2.5) ** 2 * 40.0 * (1 - 1e-9)
+    assert dt == pytest.approx(0.125 * 2.5**2 / (float(sc.params.nu) + nu_max), rel=1e-9)
+    speed = 40.0 * float(np.max(np.asarray(sc.state.zeta)[fluid]))
+    assert dt < 0.25 * float(solver.adaptive_dt(sc.config, sc.params, jnp.asarray(speed)))  # the rest's limit
