@@ -30,7 +30,7 @@ from . import coordinates as co
 from . import io
 from . import state as st
 from ._jaxmd import partition
-from .solver import pair_slots, search_for, simulate_jit, size_multigrid, through_walls
+from .solver import multigrid_cells, pair_slots, search_for, simulate_jit, size_multigrid, through_walls
 
 PEC = partition.PartitionErrorCode
 
@@ -114,14 +114,16 @@ def _rebuilt(search, s, nbrs, bathymetry=None):
 _rebuild_jit = jax.jit(_rebuilt, static_argnums=0)
 
 
-def advance(config, params, s: st.State, nbrs, n: int, t_end: float | None = None):
+def advance(config, params, s: st.State, nbrs, n: int, t_end: float | None = None, search=None):
     """One chunk as ``run`` steps it: the neighbor list rebuilt at s (same capacity), then ``n``
     steps of ``solver.simulate`` stopping at ``t_end`` [s] (None: all n); returns ((state, nbrs),
     info), with the status bits in state.status. From ``restore``'s state, with the run's chunk, it
     repeats the file's run exactly. What ``run`` does between chunks is left to the caller: on
     ``state.NEIGHBOR_OVERFLOW`` run re-allocates the list (1.5x) and redoes the chunk, and after a
-    chunk it grows the multigrid levels the water outgrew (``solver.size_multigrid``, margin 1.5)."""
-    nbrs = _rebuild_jit(search_for(config), s, nbrs, params.bathymetry)
+    chunk it grows the multigrid levels the water outgrew (``solver.size_multigrid``, margin 1.5).
+    search: ``solver.search_for(config)``, built here where None (a caller stepping many chunks
+    passes its own)."""
+    nbrs = _rebuild_jit(search_for(config) if search is None else search, s, nbrs, params.bathymetry)
     return simulate_jit(config, params, s, nbrs, n, None if t_end is None else jnp.asarray(t_end, s.t.dtype))
 
 
@@ -147,7 +149,9 @@ def _from_snapshot(config, snap, like: st.State):
     cells = int(snap.get("cell_capacity", 0)) or None
     if int(snap.get("support_slots", 0)) > config.support_slots:  # grown by the run before
         config = dataclasses.replace(config, support_slots=int(snap["support_slots"]))
-    if "multigrid_capacity" in snap:  # the levels the run had sized and grown (size_multigrid grows from them)
+    if "multigrid_capacity" in snap and len(snap["multigrid_capacity"]) == len(multigrid_cells(config).shapes):
+        # the levels the run had sized and grown (size_multigrid grows from them); another grid's
+        # (a restore with check=False) is left to be sized anew
         config = dataclasses.replace(config, multigrid_capacity=tuple(int(c) for c in snap["multigrid_capacity"]))
     return config, _state_from_snapshot(snap, like), capacity, cells
 
@@ -338,7 +342,7 @@ def run(scene, t_end=None, out=None, *, chunk=100, output_interval=None, resume=
     with _keeping_last_good(lambda e: _interrupted(path, s, params, pending, nbrs, config, e)):
         while float(s.t) < t_end - 1e-12:
             t_chunk = time.perf_counter()
-            (s1, nb1), info = advance(config, params, s, nbrs, chunk, t_end)
+            (s1, nb1), info = advance(config, params, s, nbrs, chunk, t_end, search)
             status = int(s1.status)
             calls += 1
             if timings is not None:

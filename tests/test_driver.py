@@ -386,6 +386,11 @@ def test_multigrid_levels_sized_to_the_water_and_grown_when_it_spreads(monkeypat
     assert "multigrid_capacity" not in io.read_snapshot(out, f"{0:08d}")  # sized after the first write
     assert list(io.read_snapshot(out)["multigrid_capacity"]) == event["multigrid"]  # step 2 CHUNK, the end
     assert list(jaxsph.restore(scene, out)[0].multigrid_capacity) == event["multigrid"]
+    with h5py.File(out, "r+") as f:  # capacities of another grid (three levels): sized anew, not taken
+        f["snapshots"][f"{2 * CHUNK:08d}"].attrs["multigrid_capacity"] = np.asarray([9, 9, 9], np.int64)
+    config, s, nbrs = jaxsph.restore(scene, out, check=False)
+    assert config.multigrid_capacity == solver.size_multigrid(scene.config, s, nbrs).multigrid_capacity
+    assert len(config.multigrid_capacity) == len(sized)
     for name in ("xi", "zeta", "u", "v", "p"):
         a, b = np.asarray(getattr(grown, name)), np.asarray(getattr(fixed, name))
         assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(b)), (name, np.max(np.abs(a - b)))
