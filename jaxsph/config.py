@@ -136,6 +136,9 @@ class Config:
     whose sum is <= 0, take the Espanol-Revenga stencil (``operators.sph2``, on the frame
     Laplacian; inf, the default: no such check). 1.0, the dam breaks' value: the rest of the row
     nets >= 0; below 1 it also rejects rows whose strongest neighbor carries more than that share.
+    min_pair_distance (x d0; 0, the default: off): SPH(2) rows with a neighbor closer than this take
+    the Espanol-Revenga stencil too (a near-coincident neighbor dominates the row's moments and its
+    coefficient can take the diagonal's sign; ``operators.sph2``).
     Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
     surface_offset: Dirichlet value rho0 g max(n_y, 0) delta instead of 0 (jaxsph.pressure);
     surface_depth: how delta is found, "half_spacing" (default: d0 / 2 on every flagged particle)
@@ -339,6 +342,7 @@ class Config:
     max_cond: float = 1e6
     max_stencil_spread: float = float("inf")
     max_pair_share: float = float("inf")
+    min_pair_distance: float = 0.0
     free_surface_beta: float = 0.97
     free_surface_width: float = 0.05
     surface_offset: bool = True
@@ -474,6 +478,8 @@ class Config:
             _positive(name, getattr(self, name))
         if not (self.max_stencil_spread >= 1):  # a spread is never below its sum; inf turns the check off
             raise ValueError(f"Config.max_stencil_spread must be >= 1 (or inf: off), got {self.max_stencil_spread!r}")
+        if not (np.isfinite(self.min_pair_distance) and 0 <= self.min_pair_distance < 2 * self.h / self.d0):
+            raise ValueError(f"Config.min_pair_distance must be in [0, 2 h / d0) (x d0; 0: off), got {self.min_pair_distance!r}")
         if not (self.max_pair_share > 0):  # inf turns the check off
             raise ValueError(f"Config.max_pair_share must be > 0 (or inf: off), got {self.max_pair_share!r}")
         names = [g[0] for g in self.gauges]

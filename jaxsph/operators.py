@@ -349,7 +349,7 @@ class SPH2(NamedTuple):
 
 
 def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_COND, max_spread=np.inf,
-         max_pair_share=np.inf) -> SPH2:
+         max_pair_share=np.inf, min_distance=0.0) -> SPH2:
     """Builds the SPH(2) second-derivative and second-order gradient stencils (METHOD.md §2.3).
 
         q_ij = [x^2, y^2, xy],  g_i^c = sum_k V_k q_ik[c] grad~w_ik,  p_ij = q_ij - r_ij . g_i
@@ -375,6 +375,12 @@ def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_CO
     splash's near-singular pair"). Rows whose sum is <= 0 are rejected by either guard. Both
     measure the frame Laplacian xx + yy; the transformed PPE row (METHOD.md §3) adds the h' and h''
     terms to it, small where the bed is gentle (CADAM's bump: |h'| <= 0.13).
+    With min_distance > 0 [length], a row with a neighbor closer than that is rejected as well.
+    A row of 9 neighbors on CADAM's lee slope at d0 = 0.03 m, one of them 0.3 d0 away (share 0.84,
+    spread 3.2, cond 10: past every other guard), gave that neighbor the coefficient -1333 /m^2,
+    the diagonal's sign, in a row summing to 1914; the PPE returned 1.3 MPa there and threw the
+    particle to 72 m/s (benchmarks/README.md, "A pair 0.3 d0 apart"). Within a lattice such a pair
+    is benign (its coefficient positive, ~0.26 of the row sum).
     """
     q = (p.dx * p.dx, p.dy * p.dy, p.dx * p.dy)  # 3 x (N, K); every quantity by component (_row_sums)
     vg = (p.vol * c.gx, p.vol * c.gy)  # 2 x (N, K) = first-order coefficients
@@ -390,6 +396,8 @@ def sph2(p: Pairs, c: Corrected, *, min_neighbors=MIN_NEIGHBORS, max_cond=MAX_CO
     raw = [2.0 * sum(minv[:, a, e, None] * t[e] for e in range(3)) for a in range(3)]  # [xx, yy, 2xy]
     grad2 = [vg[d] - 0.5 * sum(g[:, a, d, None] * raw[a] for a in range(3)) for d in range(2)]
     second = (raw[0], raw[1], 0.5 * raw[2])
+    if min_distance > 0:
+        ok = ok & ~jnp.any(p.mask & (p.dx * p.dx + p.dy * p.dy < min_distance * min_distance), axis=1)
     if np.isfinite(max_spread) or np.isfinite(max_pair_share):
         lap = jnp.where(p.mask, second[0] + second[1], 0.0)  # the frame Laplacian's row (N, K)
         total = jnp.sum(lap, 1)

@@ -280,7 +280,7 @@ def operator_set(config: Config, pr: op.Pairs, hp, hpp=None):
     grad1 = op.first_order_gradient_stencil(pr, corr)
     if config.scheme == "2nd-1st":
         second = op.sph2(pr, corr, max_spread=config.max_stencil_spread, max_pair_share=config.max_pair_share,
-                         **guard).second
+                         min_distance=config.min_pair_distance * config.d0, **guard).second
     else:
         second = op.espanol_revenga_stencil(pr)
     if hpp is not None:

@@ -467,6 +467,7 @@ def test_cli_scenes_and_bad_parameter(capsys):
     (["ppe_tol=-1"], "Config.ppe_tol must be > 0, got -1"),  # a solver option reaches the Config
     (["max_stencil_spread=0.5"], "Config.max_stencil_spread must be >= 1 (or inf: off), got 0.5"),
     (["max_pair_share=0"], "Config.max_pair_share must be > 0 (or inf: off), got 0"),
+    (["min_pair_distance=-0.1"], "Config.min_pair_distance must be in [0, 2 h / d0) (x d0; 0: off), got -0.1"),
     (["--t-end", "-1"], "--t-end must be a finite time > 0 [s], got -1.0"),
     (["--chunk", "0"], "--chunk must be >= 1"),
     (["--resume"], "--resume needs an existing output file"),

@@ -200,6 +200,33 @@ def test_pair_share_guard_rejects_rows_tied_to_one_neighbor():
     assert np.sum(bad & (total > 0) & (absolute <= 20 * total)) >= 5  # rightly signed, not spread: still tied
 
 
+def test_close_pair_guard_rejects_the_rows_of_a_near_coincident_pair():
+    """min_distance: the rows with a neighbor closer than it take Espanol-Revenga's stencil, every
+    other row is unchanged; a lattice (spacing 1) has none at 0.5. With a particle planted 0.3 from
+    an inner one, exactly the pair's two rows are rejected. (In a full lattice those two rows are
+    benign: the pair's coefficient is positive, 0.26 of the row sum; the CADAM row that failed had
+    a sparse, irregular neighborhood, operators.sph2.)"""
+    def build(x, y, **guard):
+        p = op.pairs(jnp.asarray(x), jnp.asarray(y), jnp.ones(x.size), acc.lattice_neighbors(x, y, 1.2).idx, 1.2)
+        return p, op.sph2(p, op.corrected_kernel_gradient(p), **guard)
+
+    x, y, _ = acc.jittered_lattice(16, 16, 1.0, 0.0, seed=0)
+    _, free = build(x, y)
+    _, guarded = build(x, y, min_distance=0.5)
+    np.testing.assert_array_equal(np.asarray(guarded.ok), np.asarray(free.ok))
+    i = int(np.argmin(np.hypot(x - 8.0, y - 8.0)))
+    x, y = np.append(x, x[i] + 0.3), np.append(y, y[i])
+    p, free = build(x, y)
+    _, guarded = build(x, y, min_distance=0.5)
+    close = np.zeros(x.size, bool)
+    close[[i, x.size - 1]] = True
+    np.testing.assert_array_equal(np.asarray(guarded.ok), np.asarray(free.ok) & ~close)
+    es = np.asarray(op.espanol_revenga_stencil(p).coef)
+    np.testing.assert_allclose(np.asarray(guarded.second.coef)[close], es[close], rtol=1e-14, atol=0)
+    np.testing.assert_allclose(np.asarray(guarded.second.coef)[~close], np.asarray(free.second.coef)[~close],
+                               rtol=1e-14, atol=0)
+
+
 def _matrix(stencil, n):
     """The dense (n, n) matrix of a one-component Stencil (NumPy)."""
     idx, coef = np.asarray(stencil.idx), np.asarray(stencil.coef)[..., 0]
