@@ -136,9 +136,10 @@ class Config:
     whose sum is <= 0, take the Espanol-Revenga stencil (``operators.sph2``, on the frame
     Laplacian; inf, the default: no such check). 1.0, the dam breaks' value: the rest of the row
     nets >= 0; below 1 it also rejects rows whose strongest neighbor carries more than that share.
-    min_pair_distance (x d0; 0, the default: off): SPH(2) rows with a neighbor closer than this take
-    the Espanol-Revenga stencil too (a CADAM row with a neighbor 0.3 d0 away passed every other guard
-    and gave it a coefficient of the diagonal's sign: 1.3 MPa in the PPE; ``operators.sph2``).
+    min_pair_distance (x d0; 0, the default: off; 0.5 in the dam-break scenes): SPH(2) rows with a
+    neighbor closer than this take the Espanol-Revenga stencil too (a CADAM row with a neighbor
+    0.3 d0 away passed every other guard and gave it a coefficient of the diagonal's sign: 1.3 MPa
+    in the PPE; ``operators.sph2``).
     Free surface: free_surface_beta: <rho>_i < beta rho0_ref flags a free-surface particle;
     surface_offset: Dirichlet value rho0 g max(n_y, 0) delta instead of 0 (jaxsph.pressure);
     surface_depth: how delta is found, "half_spacing" (default: d0 / 2 on every flagged particle)

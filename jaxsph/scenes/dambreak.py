@@ -25,7 +25,12 @@ STENCIL_SPREAD = 20.0
 # <= 0; the largest share of CADAM's 30,250 rows at d0 = 0.02 m, 7.52 s: 1.019, the 99.9th percentile 0.345,
 # a lattice's inner rows <= 0.19), whose close pair's PPE block spiked to 2.2 MPa there
 PAIR_SHARE = 1.0
-GUARDS = dict(wall_guard=True, max_stencil_spread=STENCIL_SPREAD, max_pair_share=PAIR_SHARE)  # the dam breaks' Config defaults
+# Config.min_pair_distance of the dam breaks (x d0): a CADAM row at d0 = 0.03 m, 14.80 s, passed the
+# guards above with a neighbor 0.30 d0 away of coefficient -0.70 x its row sum (1.34 MPa, a particle
+# kicked out of the box); 0.4-0.6 all reject that pair's 2 rows alone (benchmarks/README.md)
+CLOSE_PAIR = 0.5
+GUARDS = dict(wall_guard=True, max_stencil_spread=STENCIL_SPREAD, max_pair_share=PAIR_SHARE,
+              min_pair_distance=CLOSE_PAIR)  # the dam breaks' Config defaults
 
 _COMMON = (
     ("scheme", "2nd-1st", f"operator set of Table 1, one of {SCHEMES}"),
@@ -42,6 +47,7 @@ _COMMON = (
     ("wall_guard", GUARDS["wall_guard"], "mirror a fluid particle the step carried past a wall back (Config.wall_guard)"),
     ("max_stencil_spread", GUARDS["max_stencil_spread"], "SPH(2) rows with a non-negative diagonal or spread beyond this x their sum take Espanol-Revenga's (Config)"),
     ("max_pair_share", GUARDS["max_pair_share"], "SPH(2) rows whose largest coefficient exceeds this x their sum take Espanol-Revenga's (Config)"),
+    ("min_pair_distance", GUARDS["min_pair_distance"], "SPH(2) rows with a neighbor closer than this x d0 take Espanol-Revenga's (Config)"),
 )
 
 SILL_PARAMETERS = (
