@@ -20,9 +20,10 @@ POINTS = {
 }
 
 
-def main():
+def compare(points, here):
+    """Print each point's records and write here/compare.json; points: {label: path of a point JSON}."""
     out = {}
-    for label, path in POINTS.items():
+    for label, path in points.items():
         if not path.exists():
             print(f"{label}: no point ({path.name})")
             continue
@@ -33,9 +34,13 @@ def main():
         print(f"{label:55s} to {p['t_reached']:5.2f} s, {p['steps']} steps, {p['wall_s']:.0f} s: mean {p['error']:.3f} ",
               " ".join(f"{n} {v['nrmse']:.3f}" for n, v in p["gauges"].items()), " first water",
               " / ".join(f"{100 * v['arrival_error']:+.0f}" for v in p["gauges"].values()), "%")
-    (HERE / "compare.json").write_text(json.dumps(dict(command="python " + str(Path(__file__).relative_to(R.parent.parent)),
-                                                       points=out), indent=1))
+    script = Path(here) / "compare.py"
+    (Path(here) / "compare.json").write_text(json.dumps(dict(command="python " + str(script.relative_to(R.parent.parent)),
+                                                             points=out), indent=1))
 
+
+def main():
+    compare(POINTS, HERE)
 
 if __name__ == "__main__":
     main()
