@@ -16,6 +16,34 @@ jax.config.update("jax_enable_x64", True)
 
 import pytest
 
+
+def _memory_maps():
+    """(memory maps of this process, the kernel's limit vm.max_map_count), or None off Linux."""
+    try:
+        with open("/proc/self/maps") as f:
+            count = sum(1 for _ in f)
+        with open("/proc/sys/vm/max_map_count") as f:
+            return count, int(f.read())
+    except (OSError, ValueError):
+        return None
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _release_compiled_programs():
+    """After a test file, drops jax's in-memory compiled programs once this process holds more than
+    0.4 x the kernel's memory-map limit. Each loaded XLA CPU executable keeps ~10 maps (a program
+    of the step hundreds) until jax's caches let it go; one process running the whole suite passed
+    65,000 maps (vm.max_map_count 65,530) in the benchmark smoke tests and crashed loading the next
+    program (SIGABRT / SIGSEGV). Within a file programs are shared as before; the next file finds
+    them in the persistent cache."""
+    yield
+    maps = _memory_maps()
+    if maps is not None and maps[0] > 0.4 * maps[1]:
+        import gc
+
+        jax.clear_caches()
+        gc.collect()
+
 @pytest.fixture
 def report(request):
     """Record a measured figure that a test reports but does not assert; printed at the end.
