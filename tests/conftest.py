@@ -31,10 +31,10 @@ def _memory_maps():
 @pytest.fixture(scope="module", autouse=True)
 def _release_compiled_programs():
     """After a test file, drops jax's in-memory compiled programs once this process holds more than
-    0.4 x the kernel's memory-map limit. Each loaded XLA CPU executable keeps ~10 maps (a program
-    of the step hundreds) until jax's caches let it go; one process running the whole suite passed
-    65,000 maps (vm.max_map_count 65,530) in the benchmark smoke tests and crashed loading the next
-    program (SIGABRT / SIGSEGV). Within a file programs are shared as before; the next file finds
+    0.4 x the kernel's memory-map limit. Each loaded XLA CPU executable keeps its memory maps (~12
+    for a small program, measured) until jax's caches let it go; one process running the whole
+    suite passed 65,000 maps (vm.max_map_count 65,530) in the benchmark smoke tests and crashed
+    loading the next program (SIGABRT / SIGSEGV). Within a file programs are shared as before; the next file finds
     them in the persistent cache."""
     yield
     maps = _memory_maps()
