@@ -1,6 +1,7 @@
 """The 0.02 m CADAM run on the dam breaks' defaults with both pair guards (run.sh, code 8af5fc9) against
 the two earlier 0.02 m members: the first (bound 0.00295 s, neither guard; cadam_2026-12-25_0.02) and
-the second (bound 0.0028 s, pair-share guard; cadam_2026-12-25_pair_share). Reads the committed
+the second (bound 0.0028 s, pair-share guard; cadam_2026-12-25_pair_share); at 0.05 m the close-pair
+run and a second member on the defaults (run_member_0.05.sh: the bound 0.95x). Reads the committed
 points (with cadam_2026-12-25_close_pair/compare.py's `compare`); writes compare.json, and from the run's
 HDF5 (not committed; path below) gauges_0.02.png (its records against the data) and windows.json (the
 error by time window, first water at 0.02 / 0.05 / 0.1 H0 and G4's reflected bore: the analysis of
@@ -37,6 +38,10 @@ POINTS = {
     "first member, neither guard": R / "cadam_2026-12-25_0.02" / SA.format(tag=""),
     "second member (dt 0.0028), pair share": R / "cadam_2026-12-25_pair_share" / SA.format(tag="_dt0.0028_max_pair_share1.0"),
     "defaults: pair share + min_pair_distance 0.5 (8af5fc9)": HERE / SA.format(tag=""),
+    # 0.05 m: the close-pair run (cadam_2026-12-25_close_pair) and a second member on the defaults
+    "0.05 m, pair share + min_pair_distance 0.5 (cfbeebc)": R / "cadam_2026-12-25_close_pair" /
+    SA.replace("d0.02", "d0.05").format(tag="_min_pair_distance0.5"),
+    "0.05 m, defaults, second member (bound 0.0070 s, 8af5fc9)": HERE / SA.replace("d0.02", "d0.05").format(tag="_dt0.007"),
 }
 
 
