@@ -34,8 +34,8 @@ def _release_compiled_programs():
     0.4 x the kernel's memory-map limit. Each loaded XLA CPU executable keeps its memory maps (~12
     for a small program, measured) until jax's caches let it go; one process running the whole
     suite passed 65,000 maps (vm.max_map_count 65,530) in the benchmark smoke tests and crashed
-    loading the next program (SIGABRT / SIGSEGV). Within a file programs are shared as before; the next file finds
-    them in the persistent cache."""
+    loading the next program (SIGABRT / SIGSEGV). Within a file programs are shared as before; the
+    next file finds them in the persistent cache."""
     yield
     maps = _memory_maps()
     if maps is not None and maps[0] > 0.4 * maps[1]:
@@ -43,6 +43,7 @@ def _release_compiled_programs():
 
         jax.clear_caches()
         gc.collect()
+
 
 @pytest.fixture
 def report(request):
